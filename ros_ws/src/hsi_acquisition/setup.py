@@ -1,0 +1,28 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "hsi_acquisition"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    description="HSI Lab acquisition, recording, replay and the hsi command",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "hsi = hsi_acquisition.cli:main",
+            "sim_node = hsi_acquisition.sim_node:main",
+            "processing_node = hsi_acquisition.processing_node:main",
+            "block_publisher = hsi_acquisition.tools.block_publisher:main",
+        ],
+    },
+)
