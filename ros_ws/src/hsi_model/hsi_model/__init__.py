@@ -1,0 +1,25 @@
+"""hsi_model — bridges, pedestrians, walking forces and block-by-block stepping.
+
+Pure numpy/scipy: no ROS imports. The live model node wraps ``ModelBank``.
+"""
+from .coupled_model import CoupledBridgeModel
+from .equivalent_damping import (analytical_equivalent_damping, crowd_equivalent_damping,
+                                 equivalent_damping_for_bridge)
+from .errors import (BlockError, ConfigurationError, ModelError, PresetError, ScenarioError)
+from .fe_bridge import FEBridge, Support
+from .forces import (DLF_SETS, discrete_footfall_columns, dynamic_load_factors,
+                     fourier_walking_force)
+from .interface import ResponseBlock, StructureModel, WalkerBlock
+from .modal_bridge import ModalBridge
+from .models import MODEL_KINDS, make_model
+from .pedestrians import PedestrianParams, calibrated_msmd, resonant_harmonic
+from .presets import BridgePreset, bridge_preset
+
+__all__ = [
+    "BlockError", "BridgePreset", "ConfigurationError", "CoupledBridgeModel", "DLF_SETS",
+    "FEBridge", "MODEL_KINDS", "ModalBridge", "ModelError", "PedestrianParams", "PresetError",
+    "ResponseBlock", "ScenarioError", "StructureModel", "Support", "WalkerBlock",
+    "analytical_equivalent_damping", "bridge_preset", "calibrated_msmd", "crowd_equivalent_damping",
+    "discrete_footfall_columns", "dynamic_load_factors", "equivalent_damping_for_bridge",
+    "fourier_walking_force", "make_model", "resonant_harmonic",
+]

@@ -1,0 +1,202 @@
+"""Finite-element bridge: Euler–Bernoulli beam, Hermitian cubic elements (thesis 2.4.1).
+
+Consistent mass matrix, Rayleigh damping C = a0 M + a1 K fixed by two chosen modes,
+supports as parameters. Each node carries (w, θ); the displacement inside an element is
+interpolated by the Hermitian cubics, which also give w' and w'' for the moving mass.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+from .errors import ConfigurationError, require_positive
+from .modal_bridge import ModalBridge
+
+
+@dataclass(frozen=True)
+class Support:
+    """A support at x_m (must be a node): vertical displacement fixed; rotation optionally."""
+
+    x_m: float
+    fix_rotation: bool = False
+
+
+@dataclass
+class FEBridge:
+    """Uniform Euler–Bernoulli beam of n_elements equal Hermitian elements.
+
+    span_m: deck length, m. flexural_rigidity_n_m2: EI, N·m². mass_per_length_kg_m: m, kg/m.
+    damping_ratio: ξ of the two Rayleigh modes (rayleigh_modes, 1-based).
+    supports: default simply supported at both ends.
+    """
+
+    span_m: float
+    flexural_rigidity_n_m2: float
+    mass_per_length_kg_m: float
+    n_elements: int = 10
+    damping_ratio: float = 0.005
+    rayleigh_modes: tuple[int, int] = (1, 3)
+    supports: tuple[Support, ...] | None = None
+    _m: np.ndarray = field(init=False, repr=False)
+    _k: np.ndarray = field(init=False, repr=False)
+    _c: np.ndarray = field(init=False, repr=False)
+    _free: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        require_positive("span_m", self.span_m)
+        require_positive("flexural_rigidity_n_m2", self.flexural_rigidity_n_m2)
+        require_positive("mass_per_length_kg_m", self.mass_per_length_kg_m)
+        if int(self.n_elements) < 1:
+            raise ConfigurationError(f"n_elements must be >= 1, got {self.n_elements}")
+        self.n_elements = int(self.n_elements)
+        if self.supports is None:
+            self.supports = (Support(0.0), Support(self.span_m))
+        m_full, k_full = self._assemble()
+        self._free = self._free_dofs()
+        self._m = m_full[np.ix_(self._free, self._free)]
+        self._k = k_full[np.ix_(self._free, self._free)]
+        self._c = self._rayleigh()
+
+    @classmethod
+    def from_frequency(cls, span_m: float, mass_per_length_kg_m: float,
+                       first_frequency_hz: float, **kwargs) -> "FEBridge":
+        """Simply-supported beam whose exact f_1 is given: EI = ω₁² m L⁴ / π⁴."""
+        require_positive("first_frequency_hz", first_frequency_hz)
+        ei = (2 * np.pi * first_frequency_hz) ** 2 * mass_per_length_kg_m * span_m**4 / np.pi**4
+        return cls(span_m=span_m, flexural_rigidity_n_m2=ei,
+                   mass_per_length_kg_m=mass_per_length_kg_m, **kwargs)
+
+    @property
+    def element_length_m(self) -> float:
+        return self.span_m / self.n_elements
+
+    @property
+    def n_dof(self) -> int:
+        return int(self._free.size)
+
+    def mass_matrix(self) -> np.ndarray:
+        return self._m.copy()
+
+    def stiffness_matrix(self) -> np.ndarray:
+        return self._k.copy()
+
+    def damping_matrix(self) -> np.ndarray:
+        return self._c.copy()
+
+    def natural_frequencies_hz(self) -> np.ndarray:
+        lam = scipy.linalg.eigh(self._k, self._m, eigvals_only=True)
+        return np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)
+
+    def shape(self, x_m: np.ndarray, derivative: int = 0) -> np.ndarray:
+        """(n_x, n_free_dof) Hermitian interpolation row of w (or w', w'') at each x.
+
+        Rows are zero off the deck or for NaN x (walker not on the bridge).
+        """
+        if derivative not in (0, 1, 2):
+            raise ConfigurationError(f"derivative must be 0, 1 or 2, got {derivative}")
+        x = np.atleast_1d(np.asarray(x_m, dtype=float))
+        n_full = 2 * (self.n_elements + 1)
+        full = np.zeros((x.size, n_full))
+        on = np.isfinite(x) & (x >= 0.0) & (x <= self.span_m)
+        if np.any(on):
+            le = self.element_length_m
+            xo = x[on]
+            el = np.minimum((xo // le).astype(int), self.n_elements - 1)
+            s = (xo - el * le) / le
+            vals = _hermite(s, le, derivative)
+            rows = np.flatnonzero(on)
+            for a in range(4):
+                full[rows, 2 * el + a] = vals[:, a]
+        return full[:, self._free]
+
+    def to_modal(self, n_modes: int | None = None) -> ModalBridge:
+        """Modal representation from the FE eigenvectors (unit max |φ| scaling).
+
+        Rayleigh damping is classical, so the modal damping ratios are exact:
+        ξ_j = a0/(2ω_j) + a1 ω_j/2.
+        """
+        lam, vec = scipy.linalg.eigh(self._k, self._m)
+        n = self.n_dof if n_modes is None else min(int(n_modes), self.n_dof)
+        lam, vec = lam[:n], vec[:, :n]
+        grid = np.linspace(0.0, self.span_m, 20 * self.n_elements + 1)
+        peak = np.max(np.abs(self.shape(grid) @ vec), axis=0)
+        vec = vec / peak
+        omega = np.sqrt(lam)
+        masses = np.einsum("ij,ik,kj->j", vec, self._m, vec)
+        a0, a1 = self.rayleigh_coefficients()
+        xi = a0 / (2 * omega) + a1 * omega / 2
+
+        def shapes(x: np.ndarray, derivative: int = 0) -> np.ndarray:
+            return self.shape(x, derivative) @ vec
+
+        return ModalBridge(self.span_m, omega / (2 * np.pi), xi, masses, shapes)
+
+    def rayleigh_coefficients(self) -> tuple[float, float]:
+        """(a0, a1) with ξ = a0/(2ω) + a1 ω/2 equal to damping_ratio at both chosen modes."""
+        i, j = self.rayleigh_modes
+        lam = scipy.linalg.eigh(self._k, self._m, eigvals_only=True)
+        if not (1 <= i <= lam.size and 1 <= j <= lam.size) or i == j:
+            raise ConfigurationError(
+                f"rayleigh_modes {self.rayleigh_modes} must be two different modes in 1..{lam.size}"
+            )
+        wi, wj = np.sqrt(lam[i - 1]), np.sqrt(lam[j - 1])
+        xi = float(self.damping_ratio)
+        a0 = 2 * xi * wi * wj / (wi + wj)
+        a1 = 2 * xi / (wi + wj)
+        return a0, a1
+
+    def _rayleigh(self) -> np.ndarray:
+        if self.damping_ratio == 0:
+            return np.zeros_like(self._k)
+        a0, a1 = self.rayleigh_coefficients()
+        return a0 * self._m + a1 * self._k
+
+    def _assemble(self) -> tuple[np.ndarray, np.ndarray]:
+        le, m, ei = self.element_length_m, self.mass_per_length_kg_m, self.flexural_rigidity_n_m2
+        ke = ei / le**3 * np.array([[12, 6 * le, -12, 6 * le],
+                                    [6 * le, 4 * le**2, -6 * le, 2 * le**2],
+                                    [-12, -6 * le, 12, -6 * le],
+                                    [6 * le, 2 * le**2, -6 * le, 4 * le**2]])
+        me = m * le / 420 * np.array([[156, 22 * le, 54, -13 * le],
+                                      [22 * le, 4 * le**2, 13 * le, -3 * le**2],
+                                      [54, 13 * le, 156, -22 * le],
+                                      [-13 * le, -3 * le**2, -22 * le, 4 * le**2]])
+        n = 2 * (self.n_elements + 1)
+        mg, kg = np.zeros((n, n)), np.zeros((n, n))
+        for e in range(self.n_elements):
+            idx = slice(2 * e, 2 * e + 4)
+            mg[idx, idx] += me
+            kg[idx, idx] += ke
+        return mg, kg
+
+    def _free_dofs(self) -> np.ndarray:
+        le = self.element_length_m
+        fixed: set[int] = set()
+        for sup in self.supports:
+            node = sup.x_m / le
+            if abs(node - round(node)) > 1e-9 * max(1.0, node) or not 0 <= round(node) <= self.n_elements:
+                raise ConfigurationError(
+                    f"support at x_m={sup.x_m} is not on a node (element length {le} m); "
+                    "choose n_elements so that every support falls on a node"
+                )
+            fixed.add(2 * int(round(node)))
+            if sup.fix_rotation:
+                fixed.add(2 * int(round(node)) + 1)
+        free = np.array([d for d in range(2 * (self.n_elements + 1)) if d not in fixed])
+        if len(fixed) < 2:
+            raise ConfigurationError("supports must restrain at least two DOFs (no rigid-body motion)")
+        return free
+
+
+def _hermite(s: np.ndarray, le: float, derivative: int) -> np.ndarray:
+    """Hermitian cubics [N1, N2, N3, N4] at local s = ξ/le ∈ [0, 1], or their x-derivatives."""
+    if derivative == 0:
+        return np.stack([1 - 3 * s**2 + 2 * s**3, le * (s - 2 * s**2 + s**3),
+                         3 * s**2 - 2 * s**3, le * (-s**2 + s**3)], axis=1)
+    if derivative == 1:
+        return np.stack([(-6 * s + 6 * s**2) / le, 1 - 4 * s + 3 * s**2,
+                         (6 * s - 6 * s**2) / le, -2 * s + 3 * s**2], axis=1)
+    return np.stack([(-6 + 12 * s) / le**2, (-4 + 6 * s) / le,
+                     (6 - 12 * s) / le**2, (-2 + 6 * s) / le], axis=1)

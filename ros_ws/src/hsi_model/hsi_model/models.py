@@ -1,0 +1,72 @@
+"""The model factory: make_model("MF" | "MM" | "MSMD" | "EMF", bridge, ...)."""
+from __future__ import annotations
+
+import numpy as np
+
+from .coupled_model import CoupledBridgeModel
+from .equivalent_damping import equivalent_damping_for_bridge
+from .errors import ConfigurationError
+from .pedestrians import PedestrianParams
+from .walker_coupling import MovingForce, MovingMass, MovingSpringMassDamper
+
+MODEL_KINDS = ("MF", "MM", "MSMD", "EMF")
+
+
+def make_model(kind: str, bridge, output_points_m, fs_hz: float,
+               pedestrians: list[PedestrianParams] | None = None, **opts) -> CoupledBridgeModel:
+    """Build a streaming structure model.
+
+    kind: "MF" (moving force), "MM" (moving mass), "MSMD" (moving spring-mass-damper),
+    "EMF" (moving force on the bridge with mode damping raised to ξ_eq).
+    bridge: ModalBridge or FEBridge. pedestrians: one PedestrianParams per walker column
+    (required for MM/MSMD/EMF; MF takes n_walkers=… or len(pedestrians), default 1).
+    Options: method="exact"|"newmark"; name=...; MM: coriolis=True, walker_speed_m_s;
+    EMF: equivalent_damping (float or per-mode array) or pacing_hz (+ harmonic=1,
+    mode=1, position_m) to compute ξ_eq from the first pedestrian.
+    """
+    k = str(kind).upper()
+    method = opts.pop("method", "exact")
+    name = opts.pop("name", k)
+    speed = opts.pop("walker_speed_m_s", None)
+    if k not in MODEL_KINDS:
+        raise ConfigurationError(f"model kind {kind!r} is unknown; choose one of {MODEL_KINDS}")
+    if k in ("MM", "MSMD", "EMF") and not pedestrians:
+        raise ConfigurationError(f"{k} needs pedestrians=[PedestrianParams(mass_kg, frequency_hz, damping_ratio)]")
+    if k == "MF":
+        n_walkers = int(opts.pop("n_walkers", len(pedestrians) if pedestrians else 1))
+        coupling = MovingForce(bridge, n_walkers)
+    elif k == "MM":
+        coupling = MovingMass(bridge, list(pedestrians), coriolis=bool(opts.pop("coriolis", True)))
+    elif k == "MSMD":
+        coupling = MovingSpringMassDamper(bridge, list(pedestrians))
+    else:
+        bridge = _emf_bridge(bridge, pedestrians, opts)
+        coupling = MovingForce(bridge, len(pedestrians))
+    if opts:
+        raise ConfigurationError(f"unknown option(s) for {k}: {sorted(opts)}")
+    return CoupledBridgeModel(name=name, bridge=bridge, coupling=coupling,
+                              output_points_m=output_points_m, fs_hz=fs_hz, method=method,
+                              walker_speed_m_s=speed)
+
+
+def _emf_bridge(bridge, pedestrians, opts):
+    modal = bridge if hasattr(bridge, "modal_masses_kg") else bridge.to_modal(opts.pop("n_modes", None))
+    mode = int(opts.pop("mode", 1))
+    xi = modal.damping_ratios.copy()
+    if "equivalent_damping" in opts:
+        given = np.atleast_1d(np.asarray(opts.pop("equivalent_damping"), float))
+        if given.size == 1:
+            xi[mode - 1] = given[0]
+        elif given.size == xi.size:
+            xi = given
+        else:
+            raise ConfigurationError(f"equivalent_damping needs 1 or {xi.size} values")
+        for key in ("pacing_hz", "harmonic", "position_m"):
+            opts.pop(key, None)
+    elif "pacing_hz" in opts:
+        xi[mode - 1] = equivalent_damping_for_bridge(
+            modal, mode, pedestrians[0], float(opts.pop("pacing_hz")),
+            harmonic=int(opts.pop("harmonic", 1)), position_m=opts.pop("position_m", None))
+    else:
+        raise ConfigurationError("EMF needs equivalent_damping=... or pacing_hz=... (to compute ξ_eq)")
+    return modal.with_damping(xi)
