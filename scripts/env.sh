@@ -15,4 +15,5 @@ if [[ "${1:-}" != "--no-workspace" && -f "$_HSI_ROOT/ros_ws/install/setup.sh" ]]
   COLCON_CURRENT_PREFIX="$_HSI_ROOT/ros_ws/install" . "$_HSI_ROOT/ros_ws/install/setup.sh"
   eval "$_hsi_u"
 fi
+export PATH="$_HSI_ROOT/ros_ws/install/hsi_acquisition/lib/hsi_acquisition:$PATH"
 unset _HSI_ROOT

@@ -22,7 +22,7 @@ if [[ ! -x "$VENV/bin/python" || "$(cat "$VENV/.hsi-req-stamp" 2>/dev/null)" != 
   "$VENV/bin/python" scripts/fix_wheel_cmake_paths.py "$VENV"
   echo "$req_hash" > "$VENV/.hsi-req-stamp"
 else
-  say "venv up to date"
+  :
 fi
 
 # shellcheck source=/dev/null
@@ -37,5 +37,5 @@ if [[ ! -f ros_ws/install/setup.sh || "$(cat ros_ws/install/.hsi-build-stamp 2>/
       --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF >&2)
   echo "$src_hash" > ros_ws/install/.hsi-build-stamp
 else
-  say "workspace build up to date"
+  :
 fi

@@ -1,0 +1,87 @@
+"""``hsi info``: what a bag holds, like ``ros2 bag info`` plus the trial metadata."""
+from __future__ import annotations
+
+import json
+from collections import Counter
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from .reader import BagReader
+from .trial_metadata import TRIAL_INFO_TYPE
+
+
+@dataclass
+class TopicSummary:
+    topic: str
+    msgtype: str
+    count: int
+    rate_hz: float
+
+
+@dataclass
+class BagSummary:
+    path: str
+    duration_s: float
+    start_ns: int
+    end_ns: int
+    messages: int
+    size_bytes: int
+    topics: list[TopicSummary]
+    trial: dict[str, str] = field(default_factory=dict)
+
+    def to_json(self) -> str:
+        return json.dumps(asdict(self), indent=2)
+
+    def to_text(self) -> str:
+        lines = [
+            f"Bag:          {self.path}",
+            f"Size:         {self.size_bytes / 1e6:.2f} MB",
+            f"Duration:     {self.duration_s:.3f} s",
+            f"Messages:     {self.messages}",
+        ]
+        if self.trial:
+            lines.append("Trial:")
+            lines += [f"  {k:<22} {v}" for k, v in sorted(self.trial.items())]
+        lines.append("Topics:")
+        width = max((len(t.topic) for t in self.topics), default=10)
+        for t in self.topics:
+            lines.append(f"  {t.topic:<{width}}  {t.msgtype:<32} {t.count:>8} msgs  "
+                         f"{t.rate_hz:8.2f} Hz")
+        return "\n".join(lines)
+
+
+def bag_size(path: Path) -> int:
+    if path.is_dir():
+        return sum(p.stat().st_size for p in path.iterdir() if p.is_file())
+    return path.stat().st_size
+
+
+def summarize(path: Path) -> BagSummary:
+    """Read the bag's index (not its messages) and describe it."""
+    with BagReader(path) as bag:
+        counts = Counter()
+        types = {}
+        for conn in bag.connections:
+            counts[conn.topic] += conn.msgcount
+            types[conn.topic] = conn.msgtype
+        duration_s = max(bag.duration_ns, 0) / 1e9 if bag.connections else 0.0
+        topics = [
+            TopicSummary(topic, types[topic], counts[topic],
+                         (counts[topic] - 1) / duration_s if duration_s > 0 and counts[topic] > 1 else 0.0)
+            for topic in sorted(counts)
+        ]
+        trial = dict(bag.custom_data())
+        if not trial:
+            trial = _trial_from_info_topic(bag)
+        return BagSummary(str(bag.path), duration_s, bag.start_time_ns, bag.end_time_ns,
+                          sum(counts.values()), bag_size(bag.path), topics, trial)
+
+
+def _trial_from_info_topic(bag: BagReader) -> dict[str, str]:
+    """Fallback for bags without custom_data: decode the latched trial-info message."""
+    topics = [c.topic for c in bag.connections if c.msgtype == TRIAL_INFO_TYPE]
+    for msg in bag.messages(topics=topics):
+        info = bag.decode(msg)
+        return {k: str(getattr(info, k)) for k in ("trial_id", "subject_id", "subject_mass_kg",
+                                                    "target_pacing_hz", "bridge_preset", "source")}
+    return {}

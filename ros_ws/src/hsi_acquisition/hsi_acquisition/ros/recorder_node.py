@@ -1,0 +1,114 @@
+"""``hsi record``: rclpy raw subscriptions into trial bags (``bag.trial_router``).
+
+Subscriptions take serialized CDR (``raw=True``), so nothing is decoded on the hot path but
+the small trial events. Topics are discovered periodically and selected by list and/or
+regex; each subscription's QoS is matched to the topic's publishers.
+"""
+from __future__ import annotations
+
+import re
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from ..bag.errors import BagError
+from ..bag.trial_router import ClosedBag, TrialRouter
+from ..bag.types import project_typestore, ros_message_class
+from .qos import matching_subscription_qos
+
+IGNORED_TOPICS = ("/rosout", "/parameter_events")
+
+
+class RecorderNode(Node):
+    def __init__(self, output_dir: str, topics: list[str], topic_regex: str | None,
+                 run_name: str | None, flush_period_s: float, end_grace_s: float,
+                 stop_after_trials: int, max_duration_s: float, quiet: bool) -> None:
+        super().__init__("hsi_recorder")
+        self._topics = set(topics)
+        self._regex = re.compile(topic_regex) if topic_regex else None
+        self._quiet = quiet
+        self._stop_after_trials = stop_after_trials
+        self._deadline = time.monotonic() + max_duration_s if max_duration_s > 0 else None
+        self.router = TrialRouter(Path(output_dir), project_typestore(), run_name=run_name,
+                                  end_grace_ns=int(end_grace_s * 1e9),
+                                  flush_period_ns=int(flush_period_s * 1e9),
+                                  on_close=self._report_closed, on_open=self._report_opened)
+        self._subs = {}
+        self.done = False
+        self._last_status = time.monotonic()
+        self.create_timer(0.25, self._discover)
+        self.create_timer(min(flush_period_s, 0.25), self._tick)
+        self._discover()
+
+    def _selected(self, topic: str) -> bool:
+        if topic in IGNORED_TOPICS:
+            return False
+        if not self._topics and self._regex is None:
+            return True
+        return topic in self._topics or bool(self._regex and self._regex.search(topic))
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._subs or not self._selected(topic):
+                continue
+            msgtype = types[0]
+            try:
+                cls = ros_message_class(msgtype)
+            except BagError as exc:
+                self.get_logger().warning(f"not recording {topic}: {exc}", once=True)
+                continue
+            qos = matching_subscription_qos(self.get_publishers_info_by_topic(topic))
+            self._subs[topic] = self.create_subscription(
+                cls, topic, self._make_callback(topic, msgtype), qos, raw=True)
+            self.get_logger().info(f"recording {topic} [{msgtype}]")
+
+    def _make_callback(self, topic: str, msgtype: str):
+        route = self.router.on_message
+
+        def on_raw(data: bytes) -> None:
+            route(topic, msgtype, time.time_ns(), data)
+        return on_raw
+
+    def _tick(self) -> None:
+        self.router.tick()
+        now = time.monotonic()
+        if not self._quiet and now - self._last_status >= 2.0 and self.router.current_bag:
+            stats = self.router.current_bag.stats
+            print(f"[record] {self.router.current_bag.path.name}: {stats.messages} msgs, "
+                  f"{stats.bytes / 1e6:.1f} MB", file=sys.stderr, flush=True)
+            self._last_status = now
+        if self._stop_after_trials and self.router.trials_finished >= self._stop_after_trials:
+            self.done = True
+        if self._deadline is not None and now >= self._deadline:
+            self.done = True
+
+    def _report_opened(self, path: Path) -> None:
+        if not self._quiet:
+            print(f"[record] writing {path}", file=sys.stderr, flush=True)
+
+    def _report_closed(self, bag: ClosedBag) -> None:
+        print(f"[record] closed {bag.path} ({bag.messages} messages, {bag.bytes / 1e6:.2f} MB)",
+              file=sys.stderr, flush=True)
+
+
+def run(args) -> int:
+    rclpy.init(args=None)
+    node = RecorderNode(args.output, args.topics or [], args.regex, args.name, args.flush_period,
+                        args.end_grace, args.stop_after_trials, args.duration, args.quiet)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not node.done:
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.router.close()
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0

@@ -1,0 +1,111 @@
+"""``hsi replay``: publish a bag's raw messages on their original topics.
+
+Paced by the bag's timestamps divided by ``--rate`` (or as fast as possible), optional
+``--loop``, ``--start-offset`` and topic selection, with a ``/clock`` for ``use_sim_time``
+nodes. Waits for subscribers to be matched before streaming (discovery takes time), and in
+as-fast-as-possible mode waits for reliable subscribers to acknowledge periodically so a
+slower subscriber loses nothing.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+
+from ..bag.reader import BagReader
+from ..bag.types import ros_message_class
+from ..progress import Progress
+from ..topics import CLOCK
+from .qos import qos_for_topic
+
+ACK_EVERY = 200
+
+
+class ReplayerNode(Node):
+    def __init__(self, topics: dict[str, str]) -> None:
+        super().__init__("hsi_replayer")
+        self.publishers_by_topic = {
+            topic: self.create_publisher(ros_message_class(msgtype), topic, qos_for_topic(topic))
+            for topic, msgtype in topics.items()
+        }
+        self.clock_pub = self.create_publisher(Clock, CLOCK, QoSProfile(depth=100))
+
+    def wait_for_subscribers(self, minimum: int, timeout_s: float) -> bool:
+        """Wait until every data topic has ``minimum`` matched subscriptions."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if all(p.get_subscription_count() >= minimum for p in self.publishers_by_topic.values()):
+                return True
+            time.sleep(0.05)
+        return False
+
+    def wait_acked(self, timeout_s: float = 5.0) -> None:
+        for pub in self.publishers_by_topic.values():
+            pub.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout_s))
+
+
+def run(args) -> int:
+    rclpy.init(args=None)
+    try:
+        with BagReader(args.bag) as bag:
+            bag.check_types_known()
+            selected = {c.topic: c.msgtype for c in bag.connections
+                        if not args.topics or c.topic in args.topics}
+            if not selected:
+                print(f"hsi replay: {args.bag}: none of the requested topics are in the bag",
+                      file=sys.stderr)
+                return 2
+            node = ReplayerNode(selected)
+            if args.wait_subscribers > 0 and not node.wait_for_subscribers(
+                    args.wait_subscribers, args.wait_timeout):
+                print(f"[replay] warning: not every topic has {args.wait_subscribers} "
+                      f"subscriber(s) after {args.wait_timeout} s; replaying anyway",
+                      file=sys.stderr)
+            total = sum(c.msgcount for c in bag.connections if c.topic in selected)
+            start_ns = bag.start_time_ns + int(args.start_offset * 1e9)
+            loops = 0
+            while True:
+                sent = _play_once(node, bag, list(selected), start_ns, args, total)
+                loops += 1
+                if not args.loop or not rclpy.ok():
+                    break
+            node.wait_acked()
+            print(f"[replay] done: {sent} messages x {loops} pass(es)", file=sys.stderr)
+            node.destroy_node()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+def _play_once(node: ReplayerNode, bag: BagReader, topics: list[str], start_ns: int, args,
+               total: int) -> int:
+    rate = None if args.as_fast_as_possible else args.rate
+    progress = Progress("replay", total, enabled=not args.quiet)
+    wall0 = time.monotonic()
+    bag0 = None
+    sent = 0
+    clock = Clock()
+    for msg in bag.messages(topics=topics, start_ns=start_ns):
+        if bag0 is None:
+            bag0 = msg.timestamp_ns
+        if rate:
+            due = wall0 + (msg.timestamp_ns - bag0) / 1e9 / rate
+            delay = due - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        clock.clock.sec, clock.clock.nanosec = divmod(msg.timestamp_ns, 1_000_000_000)
+        node.clock_pub.publish(clock)
+        node.publishers_by_topic[msg.topic].publish(msg.data)
+        sent += 1
+        if rate is None and sent % ACK_EVERY == 0:
+            node.wait_acked()
+        progress.update(sent)
+    progress.finish(sent)
+    return sent
