@@ -1,0 +1,204 @@
+"""ModelBank: the live set of predictions of the model node (SPEC §1.3).
+
+Fed the processed walker state block by block — the measured bridge-surface force, the
+walker position from the load cells and the pacing frequency — it steps every configured
+model and returns the predicted acceleration at the accelerometer.
+
+Driving force per model (``force`` of a ModelSpec):
+* ``"measured"`` — the measured bridge-surface force. Right for MF: that force already
+  contains the interaction. Wrong for MSMD/EMF, which would count the interaction twice.
+* ``"code"`` — a design-code Fourier force (eq 2.1) at the measured pacing frequency and
+  the subject's weight. The walker's rigid-surface force is not known while it is on the
+  bridge, so this is the default driving force of MSMD and EMF. The walking phase is
+  accumulated sample by sample so that a change of pacing does not make the force jump.
+
+Gaps (a jump forward in first_index): the bridge is propagated in free vibration, with no
+walker on it, over the missing samples (up to max_gap_s; longer gaps, or a jump backwards,
+reset every model to rest). NaN force or position means the walker is off the bridge.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import ConfigurationError, require_positive
+from .forces import GRAVITY_M_S2, fourier_force_from_phase
+from .interface import WalkerBlock
+from .models import make_model
+from .pedestrians import calibrated_msmd, resonant_harmonic
+from .presets import BridgePreset, bridge_preset
+from .property_tracking import bare_bridge_tracker, system_properties
+
+FORCE_SOURCES = ("measured", "code")
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """One prediction of the bank: model kind and its driving force."""
+
+    name: str
+    kind: str
+    force: str = "code"
+    dlf_set: str = "young"
+
+    def __post_init__(self) -> None:
+        if self.force not in FORCE_SOURCES:
+            raise ConfigurationError(f"ModelSpec {self.name!r}: force must be one of {FORCE_SOURCES}, got {self.force!r}")
+        if self.kind.upper() not in ("MF", "MSMD", "EMF", "MM"):
+            raise ConfigurationError(f"ModelSpec {self.name!r}: kind must be MF, MM, MSMD or EMF, got {self.kind!r}")
+
+
+DEFAULT_MODELS = (
+    ModelSpec("MF_measured", "MF", "measured"),
+    ModelSpec("MF_code", "MF", "code", "young"),
+    ModelSpec("MSMD_calibrated", "MSMD", "code", "young"),
+    ModelSpec("EMF", "EMF", "code", "young"),
+)
+
+
+@dataclass
+class ModelBankConfig:
+    """preset: a preset name or BridgePreset; accelerometer_x_m: default the preset's;
+    subject_mass_kg: walker mass; n_modes: modes of the modal bridge; max_gap_s: longest
+    gap bridged by free vibration; method: "exact" or "newmark"."""
+
+    preset: str | BridgePreset
+    subject_mass_kg: float
+    accelerometer_x_m: float | None = None
+    models: tuple[ModelSpec, ...] = DEFAULT_MODELS
+    n_modes: int = 3
+    max_gap_s: float = 10.0
+    method: str = "exact"
+
+
+@dataclass
+class ModelBank:
+    """Steps the configured models block by block (see module docstring).
+
+    After each step, ``tracking[name] = (f_Hz, ξ)`` holds the bridge mode of the coupled
+    system (MSMD models) with the walker at its last position in the block (thesis 2.5.2).
+    """
+
+    config: ModelBankConfig
+    tracking: dict[str, tuple[float, float]] = field(default_factory=dict, init=False)
+
+    def __post_init__(self) -> None:
+        c = self.config
+        self.preset = c.preset if isinstance(c.preset, BridgePreset) else bridge_preset(c.preset)
+        self.mass_kg = require_positive("subject_mass_kg", c.subject_mass_kg)
+        self.accelerometer_x_m = float(self.preset.accelerometer_x_m if c.accelerometer_x_m is None
+                                       else c.accelerometer_x_m)
+        if not 0 <= self.accelerometer_x_m <= self.preset.span_m:
+            raise ConfigurationError(f"accelerometer_x_m must lie on the {self.preset.span_m} m span")
+        if not c.models:
+            raise ConfigurationError("models must name at least one ModelSpec")
+        names = [m.name for m in c.models]
+        if len(set(names)) != len(names):
+            raise ConfigurationError(f"model names must be unique, got {names}")
+        self.bridge = self.preset.modal_bridge(n_modes=int(c.n_modes))
+        self.pedestrian = calibrated_msmd(self.mass_kg, float(self.bridge.frequencies_hz[0]))
+        self._fs: float | None = None
+        self._models: dict = {}
+        self._next: int | None = None
+        self._phase = 0.0
+        self._last_pacing = np.nan
+        self._trackers: dict = {}
+
+    @property
+    def model_names(self) -> list[str]:
+        return [m.name for m in self.config.models]
+
+    def reset(self) -> None:
+        for m in self._models.values():
+            m.reset()
+        self._next, self._phase, self._last_pacing = None, 0.0, np.nan
+        self.tracking.clear()
+        self._trackers.clear()
+
+    def step(self, first_index: int, fs_hz: float, force_n: np.ndarray, walker_x_m: np.ndarray,
+             pacing_hz: float | np.ndarray) -> dict[str, np.ndarray]:
+        """Predicted acceleration (m/s²) at the accelerometer for each model, one per sample."""
+        force = np.asarray(force_n, float).reshape(-1)
+        x = np.asarray(walker_x_m, float).reshape(-1)
+        if force.shape != x.shape:
+            raise ConfigurationError(f"force_n {force.shape} and walker_x_m {x.shape} need one value per sample")
+        pacing = np.broadcast_to(np.asarray(pacing_hz, float), force.shape)
+        self._ensure_models(require_positive("fs_hz", fs_hz))
+        self._bridge_gap(int(first_index))
+        code = self._code_force(pacing)
+        out: dict[str, np.ndarray] = {}
+        for spec in self.config.models:
+            drive = force if spec.force == "measured" else code
+            block = WalkerBlock(int(first_index), self._fs, drive[:, None], x[:, None])
+            out[spec.name] = self._models[spec.name].step(block).acceleration_m_s2[:, 0]
+        self._next = int(first_index) + force.size
+        self._track(x)
+        return out
+
+    # -- internals -------------------------------------------------------------------
+
+    def _ensure_models(self, fs_hz: float) -> None:
+        if self._fs is not None and abs(fs_hz - self._fs) <= 1e-9 * fs_hz:
+            return
+        self._fs, self._models = fs_hz, {}
+        self._next = None
+        k = resonant_harmonic(float(self.bridge.frequencies_hz[0]))
+        for spec in self.config.models:
+            kind = spec.kind.upper()
+            opts = {"name": spec.name, "method": self.config.method}
+            peds = [self.pedestrian] if kind != "MF" else None
+            if kind == "EMF":
+                # ξ_eq of the calibrated MSMD walking in resonance with harmonic k (thesis 7.5).
+                opts.update(pacing_hz=float(self.bridge.frequencies_hz[0]) / k, harmonic=k)
+            self._models[spec.name] = make_model(kind, self.bridge, [self.accelerometer_x_m], fs_hz,
+                                                 peds, **opts)
+
+    def _bridge_gap(self, first_index: int) -> None:
+        if self._next is None:
+            return
+        gap = first_index - self._next
+        if gap == 0:
+            return
+        if gap < 0 or gap > self.config.max_gap_s * self._fs:
+            for m in self._models.values():
+                m.reset()
+            self._next = None
+            return
+        chunk = 1000
+        for start in range(self._next, first_index, chunk):
+            n = min(chunk, first_index - start)
+            empty = WalkerBlock(start, self._fs, np.zeros((n, 1)), np.full((n, 1), np.nan))
+            for m in self._models.values():
+                m.step(empty)
+        self._phase += 2 * np.pi * (0.0 if np.isnan(self._last_pacing) else self._last_pacing) * gap / self._fs
+
+    def _code_force(self, pacing: np.ndarray) -> np.ndarray:
+        # Hold the last valid pacing through NaN samples; before any, only the weight acts.
+        p = pacing.copy()
+        last = self._last_pacing
+        for k in range(p.size):
+            if np.isfinite(p[k]) and p[k] > 0:
+                last = p[k]
+            p[k] = last
+        self._last_pacing = last
+        dphase = 2 * np.pi * np.nan_to_num(p) / self._fs
+        phase = self._phase + np.cumsum(dphase) - dphase
+        self._phase = float(phase[-1] + dphase[-1]) if p.size else self._phase
+        weight = self.mass_kg * GRAVITY_M_S2
+        out = np.full(p.size, weight)
+        known = np.isfinite(p)
+        for fw in np.unique(p[known]):
+            sel = p == fw
+            out[sel] = fourier_force_from_phase(phase[sel], weight, float(fw), "young")
+        return out
+
+    def _track(self, x: np.ndarray) -> None:
+        last = x[np.isfinite(x)][-1:] if np.any(np.isfinite(x)) else np.array([np.nan])
+        for spec in self.config.models:
+            model = self._models[spec.name]
+            if spec.kind.upper() != "MSMD":
+                continue
+            f, xi = system_properties(*model.coupled_matrices(last[:1]))
+            tracker = self._trackers.setdefault(spec.name, bare_bridge_tracker(model.bridge))
+            self.tracking[spec.name] = tracker.update(f, xi)
