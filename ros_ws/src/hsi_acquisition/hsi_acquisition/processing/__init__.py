@@ -1,0 +1,33 @@
+"""Processing core of the acquisition chain (SPEC 4; thesis 5.3, 6.4.3). No rclpy here.
+
+raw device blocks → bridge inertia removed → walker force/position/velocity → force-plate
+check → insole calibration → footsteps and pacing → filtered mid-span acceleration.
+"""
+from .acceleration import (
+    MONASH_FILTER, WARWICK_FILTER, CausalFilter, FilterSpec, design_filter, group_delay_s,
+    mid_span_acceleration, zero_phase_filter,
+)
+from .bridge_inertia import (
+    InertialMassEstimate, free_decay_slice, identify_inertial_mass, inertial_force, remove_bridge_inertia,
+)
+from .config import ProcessingConfig
+from .errors import ConfigurationError, LayoutError, ProcessingError, SignalError
+from .footsteps import Footstep, FootstepDetector, PacingTracker, PacingUpdate, detect_footsteps, pacing_from_steps
+from .force_plate import (
+    FullContactCheck, PlateGeometry, centre_of_pressure, check_full_contact, cop_inside_plate, correct_plate_force,
+)
+from .insole_calibration import InsoleCalibration, calibrate_insoles
+from .insoles import (
+    RowActivity, dead_rows, raw_sum, saturated_share, saturation_pressure_pa, step_calibration, stride_mean_raw,
+    swing_offset_raw, to_newtons, walk_calibration, zeroed,
+)
+from .layout import LoadCellLayout, default_layout
+from .load_cell_health import dead_channels
+from .offline import TrialProcessing, process_trial
+from .processor import Processor
+from .results import GrfBlock, PlateStep, ProcessedBlock, WalkerStateBlock
+from .step_shape import StepShape, step_shape
+from .trigger import OnBridgeWindow, TriggerTracker, on_bridge_from_force, on_bridge_window
+from .walker_position import LineFitAccumulator, VelocityFit, WalkerPosition, walker_position, walking_velocity
+
+__all__ = [name for name in dir() if not name.startswith("_")]

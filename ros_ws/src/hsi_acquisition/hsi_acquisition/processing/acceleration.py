@@ -1,0 +1,137 @@
+"""Mid-span acceleration: channel mean and Butterworth filtering (thesis 5.3.2, SPEC 4).
+
+Offline the response is filtered zero-phase (forward-backward); live only a causal filter
+is possible, and its group delay at the bridge frequency is reported so a live comparison
+with a model prediction can shift one of the two by it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import signal
+
+from .errors import ConfigurationError, SignalError, require_positive
+
+
+@dataclass(frozen=True)
+class FilterSpec:
+    """Butterworth filter of the mid-span acceleration.
+
+    Attributes:
+        kind: "bandpass" (Monash, 5–6 Hz) or "lowpass" (Warwick, 10 Hz).
+        low_hz: lower band edge (band-pass only), Hz.
+        high_hz: upper band edge, or the low-pass cut-off, Hz.
+        order: Butterworth order N as passed to the design (a band-pass has 2N poles).
+    """
+
+    kind: str = "bandpass"
+    low_hz: float = 5.0
+    high_hz: float = 6.0
+    order: int = 4
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("bandpass", "lowpass"):
+            raise ConfigurationError(f"FilterSpec.kind must be 'bandpass' or 'lowpass', got {self.kind!r}")
+        if int(self.order) != self.order or self.order < 1:
+            raise ConfigurationError(f"FilterSpec.order must be a positive integer, got {self.order!r}")
+        require_positive("FilterSpec.high_hz", self.high_hz, "Hz")
+        if self.kind == "bandpass":
+            require_positive("FilterSpec.low_hz", self.low_hz, "Hz")
+            if not self.low_hz < self.high_hz:
+                raise ConfigurationError(
+                    f"FilterSpec: low_hz ({self.low_hz}) must be below high_hz ({self.high_hz})"
+                )
+
+
+MONASH_FILTER = FilterSpec("bandpass", 5.0, 6.0, 4)
+WARWICK_FILTER = FilterSpec("lowpass", 0.0, 10.0, 4)
+
+
+def mid_span_acceleration(acc_m_s2: np.ndarray) -> np.ndarray:
+    """Mean of the two mid-span edge channels, m/s² (cancels torsion, SPEC 4).
+
+    A NaN in one channel falls back to the other one so a single dropout does not blank
+    the response; NaN only where both are NaN.
+    """
+    a = np.asarray(acc_m_s2, dtype=float)
+    if a.ndim != 2 or a.shape[1] < 1:
+        raise SignalError(f"mid_span_acceleration: need (n, n_channels), got shape {a.shape}")
+    finite = np.isfinite(a)
+    count = finite.sum(axis=1)
+    total = np.where(finite, a, 0.0).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
+def design_filter(spec: FilterSpec, fs_hz: float) -> np.ndarray:
+    """Second-order sections of the Butterworth filter of ``spec`` at ``fs_hz``."""
+    fs = require_positive("fs_hz", fs_hz, "Hz")
+    if spec.high_hz >= fs / 2.0:
+        raise ConfigurationError(f"FilterSpec.high_hz {spec.high_hz} Hz must be below Nyquist {fs / 2} Hz")
+    if spec.kind == "bandpass":
+        return signal.butter(spec.order, [spec.low_hz, spec.high_hz], btype="bandpass", fs=fs, output="sos")
+    return signal.butter(spec.order, spec.high_hz, btype="lowpass", fs=fs, output="sos")
+
+
+def zero_phase_filter(a_m_s2: np.ndarray, sos: np.ndarray) -> np.ndarray:
+    """Offline zero-phase filtering (forward-backward, scipy sosfiltfilt)."""
+    a = np.asarray(a_m_s2, dtype=float)
+    if not np.all(np.isfinite(a)):
+        raise SignalError("zero_phase_filter: input has NaN/inf samples; interpolate or trim them first")
+    return signal.sosfiltfilt(sos, a)
+
+
+def group_delay_s(sos: np.ndarray, fs_hz: float, frequency_hz: float) -> float:
+    """Group delay −dφ/dω of the causal filter at ``frequency_hz``, s.
+
+    Per section H = B/A with B(z) = Σ b_k z^−k the delay in samples is
+    Re(Σ k b_k z^−k / B) − Re(Σ k a_k z^−k / A) at z = e^{jω}; sections add.
+    """
+    fs = require_positive("fs_hz", fs_hz, "Hz")
+    w = 2.0 * np.pi * float(frequency_hz) / fs
+    k = np.arange(3)
+    z = np.exp(-1j * w * k)
+    delay = 0.0
+    for sec in np.atleast_2d(sos):
+        b, a = sec[:3], sec[3:]
+        delay += np.real(np.dot(k * b, z) / np.dot(b, z)) - np.real(np.dot(k * a, z) / np.dot(a, z))
+    return float(delay / fs)
+
+
+class CausalFilter:
+    """Live causal Butterworth filter; the section states carry over between blocks.
+
+    Filtering blocks in order gives the same output as one scipy ``sosfilt`` call over the
+    concatenated signal. NaN samples are held at the last finite input so one bad sample
+    does not poison the state for the rest of the trial; the caller marks them invalid.
+    """
+
+    def __init__(self, sos: np.ndarray) -> None:
+        self._sos = np.asarray(sos, dtype=float)
+        self._zi: np.ndarray | None = None
+        self._last = 0.0
+
+    def reset(self) -> None:
+        self._zi = None
+        self._last = 0.0
+
+    def process(self, a_m_s2: np.ndarray) -> np.ndarray:
+        x = np.array(a_m_s2, dtype=float).reshape(-1)
+        bad = ~np.isfinite(x)
+        if bad.any():
+            x = _hold_last(x, bad, self._last)
+        if x.size == 0:
+            return x
+        if self._zi is None:
+            self._zi = np.zeros((self._sos.shape[0], 2))
+        y, self._zi = signal.sosfilt(self._sos, x, zi=self._zi)
+        self._last = float(x[-1])
+        y[bad] = np.nan
+        return y
+
+
+def _hold_last(x: np.ndarray, bad: np.ndarray, start: float) -> np.ndarray:
+    idx = np.where(~bad, np.arange(x.size), -1)
+    idx = np.maximum.accumulate(idx)
+    return np.where(idx >= 0, x[np.maximum(idx, 0)], start)
