@@ -17,6 +17,7 @@ from pathlib import Path
 
 from rosbags.typesys.store import Typestore
 
+from ..topics import TRIAL_EVENTS, TRIAL_INFO
 from .trial_metadata import TRIAL_EVENT_TYPE, TRIAL_INFO_TYPE, custom_data_from_info
 from .writer import TrialBagWriter
 
@@ -43,7 +44,9 @@ class TrialRouter:
     def __init__(self, output_dir: Path, typestore: Typestore, run_name: str | None = None,
                  end_grace_ns: int = 500_000_000, flush_period_ns: int = 500_000_000,
                  compress: bool = True, on_close: Callable[[ClosedBag], None] | None = None,
-                 on_open: Callable[[Path], None] | None = None) -> None:
+                 on_open: Callable[[Path], None] | None = None,
+                 info_topic: str = TRIAL_INFO, events_topic: str = TRIAL_EVENTS) -> None:
+        self.info_topic, self.events_topic = info_topic, events_topic
         self.output_dir = Path(output_dir)
         self.output_dir.mkdir(parents=True, exist_ok=True)
         self._store = typestore
@@ -69,9 +72,9 @@ class TrialRouter:
     def on_message(self, topic: str, msgtype: str, timestamp_ns: int, data: bytes,
                    now_ns: int | None = None) -> None:
         now_ns = time.monotonic_ns() if now_ns is None else now_ns
-        if msgtype == TRIAL_INFO_TYPE:
+        if msgtype == TRIAL_INFO_TYPE and topic == self.info_topic:
             self._on_trial_info(topic, msgtype, timestamp_ns, data)
-        if msgtype == TRIAL_EVENT_TYPE:
+        if msgtype == TRIAL_EVENT_TYPE and topic == self.events_topic:
             event = self._store.deserialize_cdr(data, msgtype)
             if event.event == EVENT_START:
                 self._close_bag()

@@ -37,6 +37,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=200.0)
     parser.add_argument("--wait-subscribers", type=int, default=1)
     parser.add_argument("--timeout", type=float, default=20.0)
+    parser.add_argument("--log", default=None,
+                        help="append 'index monotonic_time' per published round to this file")
     args = parser.parse_args(rclpy.utilities.remove_ros_args(sys.argv if argv is None else argv)[1:])
     rclpy.init()
     node = Node("hsi_block_publisher")
@@ -52,9 +54,12 @@ def main(argv: list[str] | None = None) -> int:
         time.sleep(0.05)
     time.sleep(0.2)
     period = 1.0 / args.rate
+    log = open(args.log, "a", buffering=1) if args.log else None
     for i in range(args.count):
         for name, (cls, pub) in pubs.items():
             pub.publish(fill(cls(), sample_fields(name, i)))
+        if log:
+            log.write(f"{i} {time.time():.6f}\n")
         time.sleep(period)
     for _, pub in pubs.values():
         pub.wait_for_all_acked(rclpy.duration.Duration(seconds=10))

@@ -1,0 +1,92 @@
+"""Helpers for integration tests that run real ROS 2 processes over real DDS.
+
+Every process gets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a ``ROS_DOMAIN_ID`` of
+its own test (a random base per pytest run plus a counter), so parallel runs never cross
+and no DDS traffic leaves the loopback interface.
+"""
+from __future__ import annotations
+
+import itertools
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+INSTALL = REPO / "ros_ws" / "install"
+_DOMAIN_BASE = random.Random(os.getpid() ^ time.time_ns()).randrange(0, 150)
+_counter = itertools.count()
+
+
+def workspace_built() -> bool:
+    return (INSTALL / "setup.sh").is_file()
+
+
+def _sourced_env() -> dict[str, str]:
+    out = subprocess.run(["bash", "-c", f"source {REPO}/scripts/env.sh >/dev/null; env -0"],
+                         check=True, capture_output=True).stdout
+    env = {}
+    for item in out.split(b"\0"):
+        if b"=" in item:
+            k, _, v = item.partition(b"=")
+            env[k.decode()] = v.decode()
+    return env
+
+
+_BASE_ENV: dict[str, str] | None = None
+
+
+def ros_env() -> dict[str, str]:
+    """Environment for one test's ROS processes: workspace sourced, own domain id."""
+    global _BASE_ENV
+    if _BASE_ENV is None:
+        _BASE_ENV = _sourced_env()
+    env = dict(_BASE_ENV)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["ROS_DOMAIN_ID"] = str(1 + (_DOMAIN_BASE + next(_counter)) % 200)
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def hsi_exe() -> str:
+    return str(INSTALL / "hsi_acquisition" / "lib" / "hsi_acquisition" / "hsi")
+
+
+def start(cmd: list[str], env: dict[str, str], log: Path | None = None) -> subprocess.Popen:
+    out = open(log, "wb") if log else subprocess.DEVNULL
+    return subprocess.Popen(cmd, env=env, stdout=out, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+
+
+def python_module(module: str, *args: str) -> list[str]:
+    return [str(REPO / ".venv" / "bin" / "python"), "-m", module, *args]
+
+
+def stop(proc: subprocess.Popen, sig: int = signal.SIGINT, timeout: float = 20.0) -> int:
+    if proc.poll() is None:
+        os.killpg(proc.pid, sig)
+    try:
+        return proc.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        raise AssertionError(f"process {proc.args} did not stop within {timeout} s")
+
+
+def wait_for_text(path: Path, text: str, timeout: float = 30.0) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists() and text in path.read_text(errors="replace"):
+            return
+        time.sleep(0.1)
+    content = path.read_text(errors="replace") if path.exists() else "<no log>"
+    raise AssertionError(f"'{text}' not seen in {path} within {timeout} s:\n{content[-3000:]}")
+
+
+def run_ok(cmd: list[str], env: dict[str, str], timeout: float = 120.0) -> subprocess.CompletedProcess:
+    res = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=timeout)
+    assert res.returncode == 0, f"{cmd} failed ({res.returncode}):\n{res.stdout}\n{res.stderr}"
+    return res
