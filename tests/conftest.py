@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))  # for `from tests.ros_helpers import ...`
 for pkg in ("hsi_acquisition", "hsi_model", "hsi_analysis"):
     src = str(REPO / "ros_ws" / "src" / pkg)
     if src not in sys.path:
