@@ -1,0 +1,7 @@
+"""Lets the model tests import their shared set-ups from helpers.py."""
+import sys
+from pathlib import Path
+
+HERE = str(Path(__file__).resolve().parent)
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
