@@ -1,0 +1,339 @@
+"""The experimental-numerical programme of one trial (thesis Fig 4.2 / 6.1, eq 4.11–4.14,
+6.20–6.22).
+
+R_M   measured peak mid-span acceleration (filtered);
+R_BS  MF model driven by the bridge-surface force;
+R_RS  MF model driven by the rigid-surface force;
+R_CM  MF model driven by each design-code Fourier force (thesis Table 6.2);
+R_MSMD, R_EMF  calibrated interacting models driven by the RS force (thesis 7.3, 7.5);
+Δ_S2HI = (R_RS − R_BS)/R_M, Δ_H2SI = (R_BS − R_M)/R_M, Δ_HSI = Δ_S2HI + Δ_H2SI, and R_M/R_RS.
+
+Mapping the RS walk onto the bridge: the RS walk is recorded on the strong floor after the
+crossing, so it has no bridge position. The central part of the RS force record, as long as
+the bridge crossing, is applied along the straight-line fit of the BS walker trajectory —
+i.e. the RS force crosses the bridge at the measured walking speed and entry point of the
+same trial. If the RS record is shorter than the crossing, all of it is used from the entry
+and ``rs_coverage`` (< 1) says how much of the crossing it covered.
+
+Measured and simulated accelerations pass through the same zero-phase filter, so the filter's
+roll-off cancels in the Δ ratios.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hsi_model import bridge_preset, calibrated_msmd, fourier_walking_force, resonant_harmonic
+
+from .dlf import DlfSpectrum, delta_dlf_percent, dlf_spectrum, relative_change_percent
+from .errors import AnalysisError, AnalysisInputError, TrialRecordError
+from .identification import DecayIdentification, identify_free_decay
+from .metrics import (AccelerationFilter, ComfortClass, comfort_class, filter_acceleration,
+                      filter_for_bridge, max_abs, max_running_rms)
+from .response_simulation import (AmplitudeDependence, Trajectory, contacts_from_insole,
+                                  continuous_walker, discrete_walker, fit_trajectory,
+                                  simulate_with_amplitude_dependence, trial_bridge)
+from .trial_record import Footstep, TrialRecord
+
+CODE_MODELS = ("young", "iso10137", "brownjohn", "kerr")
+
+
+@dataclass(frozen=True)
+class ProgrammeOptions:
+    """Choices of the programme; defaults follow the thesis.
+
+    force_model "continuous" (eq 6.16) or "discrete" footfalls from the insoles (eq 6.17).
+    amplitude_dependent: use ξ(a), f(a) identified from the trial's free decay.
+    tail_s: seconds after off-bridge included in R_M and the simulations (the peak can come
+    just after the walker leaves). filter: None = the bridge preset's filter.
+    decay_edge_s: end of a record-final free decay left out of the identification (filter
+    end transient); decay_floor_fraction: peaks below this share of the largest are noise.
+    """
+
+    n_harmonics: int = 5
+    force_model: str = "continuous"
+    amplitude_dependent: bool = True
+    code_models: tuple[str, ...] = CODE_MODELS
+    interacting_models: bool = True
+    tail_s: float = 2.0
+    filter: AccelerationFilter | None = None
+    n_modes: int = 1
+    method: str = "exact"
+    decay_floor_fraction: float = 0.05
+    decay_edge_s: float = 2.0
+    insole_threshold_fraction: float = 0.02
+
+    def __post_init__(self) -> None:
+        if self.force_model not in ("continuous", "discrete"):
+            raise AnalysisInputError(f"ProgrammeOptions.force_model: {self.force_model!r}; "
+                                     "use 'continuous' or 'discrete'")
+        if self.tail_s < 0:
+            raise AnalysisInputError("ProgrammeOptions.tail_s: negative; use seconds >= 0")
+
+
+@dataclass
+class TrialSeries:
+    """Time histories behind the numbers (for reports): window from on-bridge, m/s²."""
+
+    fs_hz: float
+    start_index: int
+    measured_m_s2: np.ndarray
+    simulated_m_s2: dict[str, np.ndarray]
+    walker_position_m: np.ndarray
+    rs_position_m: np.ndarray
+
+
+@dataclass
+class TrialResult:
+    """Every number of one trial's programme; ``to_dict`` gives plain JSON types."""
+
+    trial_id: str
+    subject_id: str
+    subject_mass_kg: float
+    bridge: str
+    mass_ratio: float
+    bs_pacing_hz: float
+    rs_pacing_hz: float
+    walking_speed_m_s: float
+    dlf_bs: np.ndarray
+    dlf_rs: np.ndarray
+    delta_dlf_percent: np.ndarray
+    r_m: float
+    r_rs: float
+    r_bs: float
+    r_cm: dict[str, float]
+    r_interacting: dict[str, float]
+    delta_s2hi: float
+    delta_h2si: float
+    delta_hsi: float
+    rm_over_rrs: float
+    max_rms_1s_m_s2: float
+    comfort_class: ComfortClass
+    bridge_frequency_hz: float
+    bridge_damping_ratio: float
+    sim_properties: dict[str, tuple[float, float]]
+    rs_coverage: float
+    force_model: str
+    delta_dlf_instrument_percent: np.ndarray | None = None
+    decay: DecayIdentification | None = None
+    spectra: dict[str, DlfSpectrum] = field(default_factory=dict)
+    series: TrialSeries | None = None
+
+    def to_dict(self) -> dict:
+        out = {
+            "trial_id": self.trial_id, "subject_id": self.subject_id,
+            "subject_mass_kg": self.subject_mass_kg, "bridge": self.bridge,
+            "mass_ratio": self.mass_ratio, "bs_pacing_hz": self.bs_pacing_hz,
+            "rs_pacing_hz": self.rs_pacing_hz, "walking_speed_m_s": self.walking_speed_m_s,
+            "dlf_bs": self.dlf_bs.tolist(), "dlf_rs": self.dlf_rs.tolist(),
+            "delta_dlf_percent": self.delta_dlf_percent.tolist(),
+            "r_m": self.r_m, "r_rs": self.r_rs, "r_bs": self.r_bs,
+            "r_cm": dict(self.r_cm), "r_interacting": dict(self.r_interacting),
+            "delta_s2hi": self.delta_s2hi, "delta_h2si": self.delta_h2si,
+            "delta_hsi": self.delta_hsi, "rm_over_rrs": self.rm_over_rrs,
+            "max_rms_1s_m_s2": self.max_rms_1s_m_s2, "comfort_class": self.comfort_class.value,
+            "bridge_frequency_hz": self.bridge_frequency_hz,
+            "bridge_damping_ratio": self.bridge_damping_ratio,
+            "sim_properties": {k: list(v) for k, v in self.sim_properties.items()},
+            "rs_coverage": self.rs_coverage, "force_model": self.force_model,
+        }
+        if self.delta_dlf_instrument_percent is not None:
+            out["delta_dlf_instrument_percent"] = self.delta_dlf_instrument_percent.tolist()
+        if self.decay is not None:
+            out["decay"] = self.decay.to_dict()
+        return out
+
+
+def hsi_deltas(r_m: float, r_rs: float, r_bs: float) -> tuple[float, float, float, float]:
+    """(Δ_S2HI, Δ_H2SI, Δ_HSI, R_M/R_RS) (thesis eq 4.11–4.14, 6.20–6.22).
+
+    Works element-wise on arrays too (Monte Carlo samples).
+    """
+    if np.any(np.asarray(r_m) <= 0) or np.any(np.asarray(r_rs) <= 0):
+        raise AnalysisInputError("r_m/r_rs: responses must be > 0 to form relative differences")
+    s2hi = (r_rs - r_bs) / r_m
+    h2si = (r_bs - r_m) / r_m
+    return s2hi, h2si, s2hi + h2si, r_m / r_rs
+
+
+def _decay_dependence(record: TrialRecord, filtered: np.ndarray, options: ProgrammeOptions
+                      ) -> tuple[DecayIdentification | None, AmplitudeDependence | None]:
+    end = record.decay_end_index
+    if end == record.n_samples:
+        # a zero-phase filter rings at the end of the record; keep its transient out
+        end -= int(round(options.decay_edge_s * record.fs_hz))
+    decay_signal = filtered[record.decay_start_index:end]
+    if decay_signal.size < 16:
+        return None, None
+    floor = options.decay_floor_fraction * float(np.max(np.abs(decay_signal)))
+    try:
+        decay = identify_free_decay(decay_signal, record.fs_hz, noise_floor_m_s2=floor)
+    except AnalysisError:
+        return None, None
+    lo, hi = decay.damping_curve.amplitude_min, decay.damping_curve.amplitude_max
+    if np.any(decay.damping_curve(np.linspace(lo, hi, 16)) <= 0):
+        return None, None  # a non-physical fit: fall back to the preset's properties
+    if not options.amplitude_dependent:
+        return decay, None
+    return decay, AmplitudeDependence(decay.damping_curve, decay.frequency_curve)
+
+
+def _rs_segment(record: TrialRecord, n_crossing: int) -> tuple[np.ndarray, int, float]:
+    """Central RS segment as long as the crossing, its start in the RS record, coverage."""
+    m = record.rs_force_n.size
+    if m >= n_crossing:
+        start = (m - n_crossing) // 2
+        return record.rs_force_n[start:start + n_crossing], start, 1.0
+    return record.rs_force_n, 0, m / n_crossing
+
+
+def _contacts(footsteps: tuple[Footstep, ...] | None, insole: np.ndarray, threshold: float,
+              offset: int) -> list[list[tuple[int, int]]]:
+    """Per-foot contacts in window-relative samples (given footsteps, else insole threshold)."""
+    if footsteps is not None:
+        out: list[list[tuple[int, int]]] = [[], []]
+        for step in footsteps:
+            if step.foot not in ("left", "right"):
+                raise TrialRecordError(f"footsteps: foot {step.foot!r}; use 'left' or 'right'")
+            out[0 if step.foot == "left" else 1].append((step.start_index - offset,
+                                                          step.end_index - offset))
+        return out
+    return [contacts_from_insole(insole[:, foot], threshold) for foot in range(2)]
+
+
+def analyze_trial(record: TrialRecord, options: ProgrammeOptions | None = None) -> TrialResult:
+    """Run the whole programme for one trial (see module docstring)."""
+    options = options or ProgrammeOptions()
+    preset = bridge_preset(record.bridge_preset)
+    fs = record.fs_hz
+    spec = options.filter or filter_for_bridge(preset.name)
+    measured = record.acceleration_m_s2 if record.acceleration_is_filtered \
+        else filter_acceleration(record.acceleration_m_s2, fs, spec)
+    decay, dependence = _decay_dependence(record, measured, options)
+    peak_decay = float(decay.amplitude_m_s2.max()) if decay is not None else None
+    f_b = float(decay.frequency_curve(peak_decay)) if decay else preset.frequencies_hz[0]
+    xi_b = float(decay.damping_curve(peak_decay)) if decay else preset.damping_ratios[0]
+    bridge = trial_bridge(preset.name, options.n_modes, f_b, xi_b)
+
+    on, off = record.on_bridge_index, record.off_bridge_index
+    n_cross = off - on
+    n_window = min(record.n_samples - on, n_cross + int(round(options.tail_s * fs)))
+    # simulate 2 s past the window so the filter's end effects fall outside it
+    n_sim = n_window + int(round(2.0 * fs))
+    trajectory = fit_trajectory(record.walker_position_m, fs, on, off)
+    x_out = preset.accelerometer_x_m
+
+    def peak(acc: np.ndarray) -> float:
+        return max_abs(filter_acceleration(acc, fs, spec)[:n_window])
+
+    def run(kind, force, position, pedestrians=None, dependent=True, **opts):
+        result = simulate_with_amplitude_dependence(
+            kind, bridge, fs, force, position, x_out, dependence if dependent else None,
+            peak_of=peak, pedestrians=pedestrians, method=options.method, **opts)
+        return filter_acceleration(result.acceleration_m_s2, fs, spec)[:n_window], \
+            (result.frequency_hz, result.damping_ratio)
+
+    rs_force, rs_start, coverage = _rs_segment(record, n_cross)
+    bs_force = record.bs_force_n[on:off]
+    if options.force_model == "continuous":
+        bs_in = continuous_walker(bs_force, trajectory, n_sim, preset.span_m)
+        rs_in = continuous_walker(rs_force, trajectory, n_sim, preset.span_m)
+    else:
+        bs_in, rs_in = _discrete_inputs(record, trajectory, n_sim, preset.span_m, rs_start,
+                                        rs_force.size, options)
+    simulated: dict[str, np.ndarray] = {}
+    props: dict[str, tuple[float, float]] = {}
+    simulated["BS"], props["BS"] = run("MF", *bs_in)
+    simulated["RS"], props["RS"] = run("MF", *rs_in)
+
+    t_cross = np.arange(n_cross) / fs
+    r_cm: dict[str, float] = {}
+    for dlf_set in options.code_models:
+        g_cm = fourier_walking_force(t_cross, record.weight_n, record.bs_pacing_hz, dlf_set)
+        key = f"CM_{dlf_set}"
+        simulated[key], props[key] = run("MF", *continuous_walker(g_cm, trajectory, n_sim,
+                                                                  preset.span_m))
+        r_cm[dlf_set] = float(max_abs(simulated[key]))
+
+    r_interacting: dict[str, float] = {}
+    if options.interacting_models:
+        walker = calibrated_msmd(record.subject_mass_kg, f_b)
+        k = resonant_harmonic(f_b)
+        rs_cont = continuous_walker(rs_force, trajectory, n_sim, preset.span_m)
+        simulated["MSMD"], props["MSMD"] = run("MSMD", *rs_cont, pedestrians=[walker])
+        simulated["EMF"], props["EMF"] = run("EMF", *rs_cont, pedestrians=[walker],
+                                             dependent=False, pacing_hz=f_b / k, harmonic=k)
+        r_interacting = {"MSMD": float(max_abs(simulated["MSMD"])),
+                         "EMF": float(max_abs(simulated["EMF"]))}
+
+    measured_window = measured[on:on + n_window]
+    r_m = float(max_abs(measured_window))
+    r_bs = float(max_abs(simulated["BS"]))
+    r_rs = float(max_abs(simulated["RS"]))
+    s2hi, h2si, hsi, ratio = hsi_deltas(r_m, r_rs, r_bs)
+
+    spec_bs = dlf_spectrum(bs_force, fs, record.bs_pacing_hz, record.weight_n,
+                           options.n_harmonics)
+    spec_rs = dlf_spectrum(record.rs_force_n, fs, record.rs_pacing_hz, record.weight_n,
+                           options.n_harmonics)
+    spectra = {"BS": spec_bs, "RS": spec_rs}
+    instrument = None
+    if record.bs_insole_n is not None:
+        spectra["BS_insole"] = dlf_spectrum(record.bs_insole_n[on:off].sum(axis=1), fs,
+                                            record.bs_pacing_hz, record.weight_n,
+                                            options.n_harmonics)
+        instrument = relative_change_percent(spectra["BS_insole"].dlf, spec_bs.dlf)
+
+    rs_position = np.full(n_window, np.nan)
+    rs_position[:min(n_window, rs_force.size)] = trajectory.position(n_window)[
+        :min(n_window, rs_force.size)]
+    series = TrialSeries(fs_hz=fs, start_index=on, measured_m_s2=measured_window,
+                         simulated_m_s2=simulated,
+                         walker_position_m=record.walker_position_m[on:on + n_window],
+                         rs_position_m=rs_position)
+    return TrialResult(
+        trial_id=record.trial_id, subject_id=record.subject_id,
+        subject_mass_kg=record.subject_mass_kg, bridge=preset.name,
+        mass_ratio=record.subject_mass_kg / preset.total_mass_kg,
+        bs_pacing_hz=record.bs_pacing_hz, rs_pacing_hz=record.rs_pacing_hz,
+        walking_speed_m_s=trajectory.speed_m_s, dlf_bs=spec_bs.dlf, dlf_rs=spec_rs.dlf,
+        delta_dlf_percent=delta_dlf_percent(spec_bs.dlf, spec_rs.dlf),
+        r_m=r_m, r_rs=r_rs, r_bs=r_bs, r_cm=r_cm, r_interacting=r_interacting,
+        delta_s2hi=float(s2hi), delta_h2si=float(h2si), delta_hsi=float(hsi),
+        rm_over_rrs=float(ratio),
+        max_rms_1s_m_s2=float(max_running_rms(measured_window, fs)) if n_window >= fs else r_m,
+        comfort_class=comfort_class(r_m), bridge_frequency_hz=f_b, bridge_damping_ratio=xi_b,
+        sim_properties=props, rs_coverage=coverage, force_model=options.force_model,
+        delta_dlf_instrument_percent=instrument, decay=decay, spectra=spectra, series=series)
+
+
+def _discrete_inputs(record: TrialRecord, trajectory: Trajectory, n_sim: int, span_m: float,
+                     rs_start: int, rs_length: int, options: ProgrammeOptions):
+    """Discrete-footfall inputs (thesis eq 6.17–6.18) for the BS and the mapped RS walk."""
+    if record.bs_insole_n is None or record.rs_insole_n is None:
+        raise TrialRecordError("bs_insole_n/rs_insole_n: the discrete footfall model needs "
+                               "per-foot insole forces on both surfaces; pass them or use "
+                               "force_model='continuous'")
+    on, off = record.on_bridge_index, record.off_bridge_index
+    threshold = options.insole_threshold_fraction * record.weight_n
+    fitted = trajectory.position(n_sim)
+    measured_x = record.walker_position_m[on:off]
+
+    def bs_foot_x(i: int) -> float:
+        x = measured_x[i] if 0 <= i < measured_x.size else np.nan
+        return float(x if np.isfinite(x) else fitted[min(max(i, 0), n_sim - 1)])
+
+    def rs_foot_x(i: int) -> float:
+        return float(fitted[min(max(i, 0), n_sim - 1)])
+
+    bs_insole = record.bs_insole_n[on:off]
+    rs_insole = record.rs_insole_n[rs_start:rs_start + rs_length]
+    bs_steps = _contacts(record.bs_footsteps, bs_insole, threshold, on)
+    rs_steps = _contacts(record.rs_footsteps, rs_insole, threshold, rs_start)
+    return (discrete_walker(bs_insole, bs_steps, bs_foot_x, n_sim, span_m),
+            discrete_walker(rs_insole, rs_steps, rs_foot_x, n_sim, span_m))
+
+
+__all__ = ["CODE_MODELS", "ProgrammeOptions", "TrialResult", "TrialSeries", "analyze_trial",
+           "hsi_deltas"]

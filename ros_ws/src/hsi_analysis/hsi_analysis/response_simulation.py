@@ -1,0 +1,178 @@
+"""Offline bridge responses for the analysis, computed with the model library.
+
+Every simulated response of the experimental-numerical programme (R_RS, R_BS, R_CM, MSMD, EMF)
+is one whole-record run of an ``hsi_model.make_model`` model; this module only arranges the
+walker inputs (continuous force along a straight-line trajectory, or discrete footfalls at the
+measured foot positions, thesis eq 6.16–6.18) and the bridge properties.
+
+Amplitude-dependent bridge properties (thesis 4.3.1, 6.5.1): the model library steps with
+constant modal properties, so the identified curves ξ(a), f(a) are applied by an
+equivalent-linear iteration — simulate, read the peak acceleration, take ξ and f at that
+amplitude, simulate again — until the peak changes by less than ``tolerance``. This replaces
+the thesis' cycle-by-cycle update, which the model library does not offer.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from hsi_model import WalkerBlock, bridge_preset, make_model
+from hsi_model.metrics import max_abs
+
+from .errors import TrialRecordError, require
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Straight-line walker trajectory x(t) = x0 + v (t − t0), from a least-squares fit."""
+
+    speed_m_s: float
+    position_at_start_m: float
+    start_index: int
+    fs_hz: float
+
+    def position(self, n_samples: int) -> np.ndarray:
+        return self.position_at_start_m + self.speed_m_s * np.arange(n_samples) / self.fs_hz
+
+
+def fit_trajectory(position_m: np.ndarray, fs_hz: float, start: int, stop: int) -> Trajectory:
+    """Fit x_p(t) over samples [start, stop) where it is finite (thesis 6.4.3: 1.17 m/s)."""
+    x = np.asarray(position_m, dtype=float)[start:stop]
+    t = np.arange(x.size) / fs_hz
+    ok = np.isfinite(x)
+    if ok.sum() < 2:
+        raise TrialRecordError("walker_position_m: fewer than two finite samples on the bridge; "
+                               "check the on/off-bridge indices or the position estimate")
+    speed, x0 = np.polyfit(t[ok], x[ok], 1)
+    if speed <= 0:
+        raise TrialRecordError(f"walker_position_m: fitted speed {speed:.3f} m/s is not positive;"
+                               " positions must increase from support A towards support B")
+    return Trajectory(float(speed), float(x0), int(start), float(fs_hz))
+
+
+def trial_bridge(preset_name: str, n_modes: int = 1, frequency_hz: float | None = None,
+                 damping_ratio: float | None = None):
+    """The preset's modal bridge with mode 1 set to identified values where given."""
+    bridge = bridge_preset(preset_name).modal_bridge(n_modes=n_modes)
+    return with_mode_one(bridge, frequency_hz, damping_ratio)
+
+
+def with_mode_one(bridge, frequency_hz: float | None, damping_ratio: float | None):
+    freqs = bridge.frequencies_hz.copy()
+    xis = bridge.damping_ratios.copy()
+    if frequency_hz is not None:
+        freqs[0] = frequency_hz
+    if damping_ratio is not None:
+        xis[0] = damping_ratio
+    return dataclasses.replace(bridge, frequencies_hz=freqs, damping_ratios=xis)
+
+
+def simulate_acceleration(kind: str, bridge, fs_hz: float, force_n: np.ndarray,
+                          position_m: np.ndarray, output_x_m: float, pedestrians=None,
+                          **opts) -> np.ndarray:
+    """Acceleration (m/s²) at ``output_x_m`` from one whole-record run of ``make_model``.
+
+    ``force_n``/``position_m`` are (n,) or (n, n_walkers); NaN position = walker off the deck.
+    """
+    force = np.asarray(force_n, dtype=float)
+    pos = np.asarray(position_m, dtype=float)
+    if force.ndim == 1:
+        force, pos = force[:, None], pos[:, None]
+    if kind.upper() == "MF":
+        opts.setdefault("n_walkers", force.shape[1])
+    model = make_model(kind, bridge, [output_x_m], fs_hz, pedestrians=pedestrians, **opts)
+    block = WalkerBlock(first_index=0, fs_hz=fs_hz, force_n=force, position_m=pos)
+    return model.step(block).acceleration_m_s2[:, 0]
+
+
+@dataclass(frozen=True)
+class AmplitudeDependence:
+    """Identified ξ(a) and f(a) (callables of acceleration amplitude in m/s²)."""
+
+    damping_ratio: Callable[[float], float]
+    frequency_hz: Callable[[float], float]
+
+
+@dataclass(frozen=True)
+class SimulatedResponse:
+    """Acceleration history (m/s²) and the mode-1 properties it was computed with."""
+
+    acceleration_m_s2: np.ndarray
+    frequency_hz: float
+    damping_ratio: float
+    iterations: int
+
+
+def simulate_with_amplitude_dependence(
+        kind: str, bridge, fs_hz: float, force_n, position_m, output_x_m: float,
+        dependence: AmplitudeDependence | None, peak_of: Callable[[np.ndarray], float] = max_abs,
+        iterations: int = 4, tolerance: float = 0.005, pedestrians=None,
+        **opts) -> SimulatedResponse:
+    """Equivalent-linear amplitude dependence (see module docstring); plain run if None."""
+    freq, xi = float(bridge.frequencies_hz[0]), float(bridge.damping_ratios[0])
+    acc = simulate_acceleration(kind, bridge, fs_hz, force_n, position_m, output_x_m,
+                                pedestrians=pedestrians, **dict(opts))
+    if dependence is None:
+        return SimulatedResponse(acc, freq, xi, 1)
+    peak = peak_of(acc)
+    done = 1
+    for done in range(2, iterations + 2):
+        freq = float(dependence.frequency_hz(peak))
+        xi = float(dependence.damping_ratio(peak))
+        acc = simulate_acceleration(kind, with_mode_one(bridge, freq, xi), fs_hz, force_n,
+                                    position_m, output_x_m, pedestrians=pedestrians, **dict(opts))
+        new_peak = peak_of(acc)
+        converged = abs(new_peak - peak) <= tolerance * max(peak, 1e-12)
+        peak = new_peak
+        if converged:
+            break
+    return SimulatedResponse(acc, freq, xi, done)
+
+
+def continuous_walker(force_n: np.ndarray, trajectory: Trajectory, n_total: int,
+                      span_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(force, position) columns for a continuous moving force (thesis eq 6.16).
+
+    The force acts along the straight-line trajectory while it lies on the deck; the record is
+    padded with an unloaded tail up to ``n_total`` samples so the free vibration is simulated.
+    """
+    force = np.zeros(n_total)
+    n = min(np.asarray(force_n).size, n_total)
+    force[:n] = np.asarray(force_n, dtype=float)[:n]
+    position = trajectory.position(n_total)
+    position[n:] = np.nan
+    position[(position < 0) | (position > span_m)] = np.nan
+    return force, position
+
+
+def contacts_from_insole(foot_force_n: np.ndarray, threshold_n: float) -> list[tuple[int, int]]:
+    """[start, end) sample ranges where one foot's insole force exceeds ``threshold_n``."""
+    loaded = np.concatenate([[False], np.asarray(foot_force_n) > threshold_n, [False]])
+    edges = np.flatnonzero(np.diff(loaded.astype(int)))
+    return list(zip(edges[::2], edges[1::2]))
+
+
+def discrete_walker(insole_n: np.ndarray, contacts: list[list[tuple[int, int]]],
+                    foot_position_m: Callable[[int], float], n_total: int,
+                    span_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(force, position) of two feet (thesis eq 6.17–6.18): each contact carries that foot's
+    measured force at a fixed location, the force resultant's position at mid-contact."""
+    require(insole_n.ndim == 2 and insole_n.shape[1] == 2, "insole_n", f"shape {insole_n.shape}",
+            "pass (n, 2) per-foot forces [left, right]")
+    force = np.zeros((n_total, 2))
+    position = np.full((n_total, 2), np.nan)
+    n = min(insole_n.shape[0], n_total)
+    for foot in range(2):
+        for start, end in contacts[foot]:
+            start, end = int(start), int(min(end, n))
+            if end <= start:
+                continue
+            x = foot_position_m((start + end - 1) // 2)
+            if not (np.isfinite(x) and 0.0 <= x <= span_m):
+                continue
+            force[start:end, foot] = insole_n[start:end, foot]
+            position[start:end, foot] = x
+    return force, position
