@@ -47,6 +47,8 @@ def _add_info(sub) -> None:
     p = sub.add_parser("info", help="describe a bag (topics, counts, rates, trial metadata)")
     p.add_argument("bag", type=Path)
     p.add_argument("--json", action="store_true")
+    p.add_argument("--no-verify", action="store_true",
+                   help="skip reading every chunk to check the data (faster on big bags)")
     p.set_defaults(func=_cmd_info)
 
 
@@ -77,7 +79,7 @@ def _cmd_replay(args) -> int:
 
 def _cmd_info(args) -> int:
     from .bag.info import summarize
-    summary = summarize(args.bag)
+    summary = summarize(args.bag, verify=not args.no_verify)
     print(summary.to_json() if args.json else summary.to_text())
     return 0
 

@@ -6,7 +6,7 @@ from collections import Counter
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from .reader import BagReader
+from .reader import BagReader, verify_mcap
 from .trial_metadata import TRIAL_INFO_TYPE
 
 
@@ -56,9 +56,11 @@ def bag_size(path: Path) -> int:
     return path.stat().st_size
 
 
-def summarize(path: Path) -> BagSummary:
-    """Read the bag's index (not its messages) and describe it."""
+def summarize(path: Path, verify: bool = True) -> BagSummary:
+    """Describe the bag from its index; with ``verify``, also check every chunk's data."""
     with BagReader(path) as bag:
+        if verify:
+            verify_mcap(bag.path)
         counts = Counter()
         types = {}
         for conn in bag.connections:

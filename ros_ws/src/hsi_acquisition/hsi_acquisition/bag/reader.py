@@ -59,6 +59,27 @@ def _check_mcap_file(path: Path) -> None:
                 f"recover it with: hsi repair {path.parent}")
 
 
+def verify_mcap(path: Path) -> int:
+    """Read every record of the MCAP file(s) of a bag, decompressing chunks and checking CRCs.
+
+    Returns the number of messages; raises BagError naming the file at the first damage.
+    """
+    from mcap.records import Message
+    from mcap.stream_reader import StreamReader
+    path = Path(path)
+    files = sorted(path.glob("*.mcap")) if path.is_dir() else [path]
+    count = 0
+    for mcap in files:
+        with open(mcap, "rb") as f:
+            try:
+                for record in StreamReader(f, validate_crcs=True).records:
+                    count += isinstance(record, Message)
+            except Exception as exc:  # noqa: BLE001 - any failure here means damaged data
+                raise BagError(f"{mcap}: corrupt data near byte {f.tell()}: {exc}; "
+                               f"recover the intact part with: hsi repair {path}") from None
+    return count
+
+
 class BagReader:
     """Context manager over a checked bag; iterates raw messages in time order."""
 
@@ -98,7 +119,8 @@ class BagReader:
     def custom_data(self) -> dict[str, str]:
         data: dict[str, str] = {}
         for bag in self._reader.readers:
-            data.update(getattr(bag.metadata, "custom", None) or {})
+            meta = getattr(bag.storage, "metadata", None)  # rosbags keeps custom_data there
+            data.update(getattr(meta, "custom", None) or {})
         return data
 
     def check_types_known(self) -> None:

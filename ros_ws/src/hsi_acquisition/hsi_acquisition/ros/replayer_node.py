@@ -17,6 +17,7 @@ from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 
 from ..bag.reader import BagReader
+from ..bag.errors import UnknownMessageType
 from ..bag.types import ros_message_class
 from ..progress import Progress
 from ..topics import CLOCK
@@ -59,7 +60,10 @@ def run(args) -> int:
                 print(f"hsi replay: {args.bag}: none of the requested topics are in the bag",
                       file=sys.stderr)
                 return 2
-            node = ReplayerNode(selected)
+            try:
+                node = ReplayerNode(selected)
+            except UnknownMessageType as exc:
+                raise UnknownMessageType(f"{bag.path}: {exc}") from None
             if args.wait_subscribers > 0 and not node.wait_for_subscribers(
                     args.wait_subscribers, args.wait_timeout):
                 print(f"[replay] warning: not every topic has {args.wait_subscribers} "
