@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import BlockError, ConfigurationError, require_positive
 from .interface import ResponseBlock, WalkerBlock, as_walker_arrays
-from .time_stepping import step_matrices
+from .time_stepping import DiagonalRecursion, step_matrices
 
 
 @dataclass
@@ -60,6 +60,7 @@ class CoupledBridgeModel:
         self._m0_inv = np.linalg.inv(m0)
         self._c0, self._k0 = c0, k0
         self._steps = step_matrices(m0, c0, k0, 1.0 / self.fs_hz, self.method)
+        self._lti = DiagonalRecursion(self._steps.phi)
         self._n_dof = m0.shape[0]
         self._nb = self.bridge.n_dof
         self._out_rows = self.bridge.shape(self.output_points_m)        # (n_points, nb)
@@ -119,9 +120,11 @@ class CoupledBridgeModel:
         xx = np.vstack([prev_x[None], x])
         v = np.diff(xx, axis=0) * self.fs_hz
         # Where no backward difference exists (walker just stepped on) keep the last speed.
-        for k in range(v.shape[0]):
-            bad = ~np.isfinite(v[k])
-            v[k, bad] = prev_v[bad] if k == 0 else v[k - 1, bad]
+        seed = np.vstack([prev_v[None], v])
+        valid = np.isfinite(seed)
+        valid[0] = True
+        idx = np.maximum.accumulate(np.where(valid, np.arange(seed.shape[0])[:, None], 0), axis=0)
+        v = np.take_along_axis(np.where(np.isfinite(seed), seed, 0.0), idx, axis=0)[1:]
         return v
 
     def _recurse(self, first_index, g, pg_force, terms):
@@ -130,8 +133,8 @@ class CoupledBridgeModel:
         n_state = 2 * self._n_dof
         z_all = np.empty((n, n_state))
         sigma_all = np.empty((n, ns))
-        y = np.einsum("ij,kjs->kis", st.gamma_b, terms.ps)       # Γb Ps_k
-        ya = np.einsum("ij,kjs->kis", st.gamma_a, terms.ps)      # Γa Ps_k
+        y = st.gamma_b @ terms.ps                                # Γb Ps_k
+        ya = st.gamma_a @ terms.ps                               # Γa Ps_k
         rg = np.einsum("ksw,kw->ks", terms.r, g)
         start = 0
         if self._state is None:
@@ -148,9 +151,9 @@ class CoupledBridgeModel:
         phi = st.phi
         z, sigma = s.z, s.sigma
         if ns == 0:
-            for k in range(start, n):
-                z = phi @ z + drive[k]
-                z_all[k] = z
+            if n > start:
+                z_all[start:] = self._lti.run(z, drive[start:])
+                z = z_all[-1]
         else:
             lhs_inv = np.linalg.inv(np.eye(ns)[None] - terms.s @ y)
             for k in range(start, n):

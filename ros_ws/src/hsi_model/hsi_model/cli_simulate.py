@@ -1,0 +1,211 @@
+"""`hsi simulate`: run one scenario (YAML file and/or flags) and report its response metrics.
+
+Flags override the file. See docs/simulate.md for the scenario format.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from .crowds import deterministic_crowd, random_crowd
+from .errors import ModelError, ScenarioError
+from .fe_bridge import FEBridge
+from .forces import fourier_walking_force
+from .interface import WalkerBlock
+from .metrics import max_abs, max_running_rms
+from .modal_bridge import ModalBridge
+from .models import make_model
+from .pedestrians import PedestrianParams
+from .presets import bridge_preset
+
+DEFAULTS = {
+    "bridge": {"formulation": "modal", "n_modes": 10, "n_elements": 10, "damping_ratio": 0.005},
+    "pedestrian": {"model": "MF", "mass_kg": 73.85, "frequency_hz": 2.2, "damping_ratio": 0.3,
+                   "speed_m_s": 1.25, "pacing_hz": 2.0, "dlf_set": "young"},
+    "simulation": {"fs_hz": 100.0, "method": "exact", "duration_factor": 1.1},
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="hsi simulate", description=__doc__)
+    p.add_argument("scenario", nargs="?", help="YAML scenario file")
+    p.add_argument("--preset", help="bridge preset (monash, warwick)")
+    p.add_argument("--formulation", choices=["modal", "fe"])
+    p.add_argument("--n-modes", type=int)
+    p.add_argument("--n-elements", type=int)
+    p.add_argument("--model", choices=["MF", "MM", "MSMD", "EMF"])
+    p.add_argument("--mass", type=float, dest="mass_kg")
+    p.add_argument("--pacing", type=float, dest="pacing_hz")
+    p.add_argument("--speed", type=float, dest="speed_m_s")
+    p.add_argument("--dlf-set", dest="dlf_set")
+    p.add_argument("--crowd", choices=["deterministic", "random"])
+    p.add_argument("--crowd-size", type=int)
+    p.add_argument("--seed", type=int)
+    p.add_argument("--fs", type=float, dest="fs_hz")
+    p.add_argument("--method", choices=["exact", "newmark"])
+    p.add_argument("--duration", type=float, dest="duration_s")
+    p.add_argument("--point", type=float, dest="point_m", help="output position, m (default mid-span)")
+    p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    p.add_argument("--out", help="write the time history (.csv or .npz)")
+    p.add_argument("--plot", help="write a PNG plot of the acceleration")
+    return p
+
+
+def load_scenario(path: str | None) -> dict:
+    """Defaults updated by the YAML file's sections bridge / pedestrian / crowd / simulation."""
+    import copy
+    sc = copy.deepcopy(DEFAULTS)
+    if path is None:
+        return sc
+    import yaml
+    try:
+        data = yaml.safe_load(Path(path).read_text()) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ScenarioError(f"cannot read scenario {path}: {exc}") from exc
+    if not isinstance(data, dict):
+        raise ScenarioError(f"scenario {path} must be a mapping with sections {sorted(DEFAULTS) + ['crowd']}")
+    for key, value in data.items():
+        if key not in (*DEFAULTS, "crowd"):
+            raise ScenarioError(f"scenario section {key!r} is unknown; use {sorted(DEFAULTS) + ['crowd']}")
+        if not isinstance(value, dict):
+            raise ScenarioError(f"scenario section {key!r} must be a mapping")
+        sc.setdefault(key, {}).update(value)
+    return sc
+
+
+def apply_flags(sc: dict, args: argparse.Namespace) -> dict:
+    b, p, s = sc["bridge"], sc["pedestrian"], sc["simulation"]
+    for key, section in (("preset", b), ("formulation", b), ("n_modes", b), ("n_elements", b),
+                         ("mass_kg", p), ("pacing_hz", p), ("speed_m_s", p), ("dlf_set", p),
+                         ("fs_hz", s), ("method", s), ("duration_s", s), ("point_m", s)):
+        if getattr(args, key) is not None:
+            section[key] = getattr(args, key)
+    if args.model:
+        p["model"] = args.model
+    if args.crowd:
+        sc["crowd"] = {**sc.get("crowd", {}), "kind": args.crowd}
+    for key in ("crowd_size", "seed"):
+        if getattr(args, key) is not None:
+            sc.setdefault("crowd", {})["size" if key == "crowd_size" else key] = getattr(args, key)
+    return sc
+
+
+def build_bridge(b: dict):
+    form = b.get("formulation", "modal")
+    if b.get("preset"):
+        pre = bridge_preset(b["preset"])
+        return pre.modal_bridge(int(b["n_modes"])) if form == "modal" else pre.fe_bridge(int(b["n_elements"]))
+    try:
+        span, mass, f1 = float(b["span_m"]), float(b["mass_per_length_kg_m"]), float(b["frequency_hz"])
+    except KeyError as exc:
+        raise ScenarioError(f"bridge needs preset or span_m, mass_per_length_kg_m and frequency_hz (missing {exc})") from exc
+    if form == "modal":
+        return ModalBridge.simply_supported(span, mass, f1, int(b["n_modes"]), float(b["damping_ratio"]))
+    if form == "fe":
+        return FEBridge.from_frequency(span, mass, f1, n_elements=int(b["n_elements"]),
+                                       damping_ratio=float(b["damping_ratio"]),
+                                       rayleigh_modes=tuple(b.get("rayleigh_modes", (1, 3))))
+    raise ScenarioError(f"bridge.formulation must be modal or fe, got {form!r}")
+
+
+def build_walkers(sc: dict):
+    """(pedestrians, force(t) -> (n, n_w), position(t) -> (n, n_w), end of the last crossing, s)."""
+    p, crowd = sc["pedestrian"], sc.get("crowd")
+    ped = PedestrianParams(float(p["mass_kg"]), float(p["frequency_hz"]), float(p["damping_ratio"]))
+    span = sc["_span_m"]
+    if crowd:
+        kind, n, seed = crowd.get("kind", "deterministic"), int(crowd.get("size", 100)), int(crowd.get("seed", 0))
+        if kind not in ("deterministic", "random"):
+            raise ScenarioError(f"crowd.kind must be deterministic or random, got {kind!r}")
+        c = (deterministic_crowd(n, ped, float(p["speed_m_s"]), seed=seed, dlf_set=p["dlf_set"])
+             if kind == "deterministic" else random_crowd(n, seed=seed, dlf_set=p["dlf_set"]))
+        return c.pedestrians, c.forces, lambda t: c.positions(t, span), c.crossing_end_s(span)
+    speed = float(p["speed_m_s"])
+
+    def force(t):
+        return fourier_walking_force(t, ped.weight_n, float(p["pacing_hz"]), p["dlf_set"])[:, None]
+
+    def position(t):
+        x = speed * t
+        return np.where(x <= span, x, np.nan)[:, None]
+
+    return [ped], force, position, span / speed
+
+
+def simulate(sc: dict) -> dict:
+    """Run the scenario; returns time history and metrics (max |a|, max 1-s RMS)."""
+    bridge = build_bridge(sc["bridge"])
+    sc["_span_m"] = bridge.span_m
+    s, p = sc["simulation"], sc["pedestrian"]
+    fs = float(s["fs_hz"])
+    peds, force, position, end_s = build_walkers(sc)
+    duration = float(s.get("duration_s") or float(s["duration_factor"]) * end_s)
+    t = np.arange(0.0, duration, 1.0 / fs)
+    g, x = force(t), position(t)
+    point = float(s.get("point_m") or bridge.span_m / 2)
+    kind = p["model"].upper()
+    opts = {"method": s["method"]}
+    if kind == "EMF":
+        opts["pacing_hz"] = float(p["pacing_hz"])
+    model = make_model(kind, bridge, [point], fs, peds if kind != "MF" else None,
+                       **({**opts, "n_walkers": len(peds)} if kind == "MF" else opts))
+    r = model.step(WalkerBlock(0, fs, g, x))
+    a = r.acceleration_m_s2[:, 0]
+    return {"t_s": t, "acceleration_m_s2": a, "displacement_m": r.displacement_m[:, 0],
+            "metrics": {"model": kind, "point_m": point, "max_abs_acceleration_m_s2": max_abs(a),
+                        "max_1s_rms_m_s2": max_running_rms(a, fs), "fs_hz": fs,
+                        "duration_s": float(t[-1] + 1 / fs), "n_walkers": len(peds)}}
+
+
+def write_outputs(result: dict, out: str | None, plot: str | None) -> None:
+    if out:
+        cols = np.column_stack([result["t_s"], result["displacement_m"], result["acceleration_m_s2"]])
+        if out.endswith(".npz"):
+            np.savez(out, t_s=result["t_s"], displacement_m=result["displacement_m"],
+                     acceleration_m_s2=result["acceleration_m_s2"])
+        elif out.endswith(".csv"):
+            np.savetxt(out, cols, delimiter=",", header="t_s,displacement_m,acceleration_m_s2", comments="")
+        else:
+            raise ScenarioError(f"--out {out}: use a .csv or .npz file name")
+    if plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from .metrics import running_rms
+        m = result["metrics"]
+        fig, ax = plt.subplots(figsize=(9, 4))
+        ax.plot(result["t_s"], result["acceleration_m_s2"], lw=0.6, label="acceleration")
+        ax.plot(result["t_s"], running_rms(result["acceleration_m_s2"], m["fs_hz"]), label="1-s RMS")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel(f"acceleration at x = {m['point_m']:.2f} m (m/s²)")
+        ax.set_title(f"{m['model']}: max |a| {m['max_abs_acceleration_m_s2']:.3f}, "
+                     f"max 1-s RMS {m['max_1s_rms_m_s2']:.3f} m/s²")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(plot, dpi=120)
+        plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        result = simulate(apply_flags(load_scenario(args.scenario), args))
+        write_outputs(result, args.out, args.plot)
+    except ModelError as exc:
+        print(f"hsi simulate: error: {exc}", file=sys.stderr)
+        return 2
+    m = result["metrics"]
+    if args.json:
+        print(json.dumps(m))
+    else:
+        print(f"model {m['model']} at x = {m['point_m']:.3f} m: max |a| = {m['max_abs_acceleration_m_s2']:.4f} m/s², "
+              f"max 1-s RMS = {m['max_1s_rms_m_s2']:.4f} m/s²")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
