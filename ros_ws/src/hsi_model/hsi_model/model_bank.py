@@ -161,9 +161,7 @@ class ModelBank:
         if gap == 0:
             return
         if gap < 0 or gap > self.config.max_gap_s * self._fs:
-            for m in self._models.values():
-                m.reset()
-            self._next = None
+            self.reset()
             return
         chunk = 1000
         for start in range(self._next, first_index, chunk):
