@@ -70,3 +70,10 @@ def test_pacing_tracker_restarts_after_a_stop():
     from dataclasses import replace
     late = replace(steps[1], heel_strike_s=steps[-1].heel_strike_s + 3.0, foot="left" if steps[-1].foot == "right" else "right")
     assert tr.add(late) is None
+
+
+def test_robust_mean_pacing_drops_start_stop_steps():
+    from hsi_acquisition.processing import robust_mean_pacing
+    freqs = [1.86, 1.88, 1.87, 2.94, 1.87, 0.9, 1.88]
+    assert robust_mean_pacing(freqs) == pytest.approx(np.mean([1.86, 1.88, 1.87, 1.87, 1.88]))
+    assert np.isnan(robust_mean_pacing([]))

@@ -12,7 +12,9 @@ from .bridge_inertia import (
 )
 from .config import ProcessingConfig
 from .errors import ConfigurationError, LayoutError, ProcessingError, SignalError
-from .footsteps import Footstep, FootstepDetector, PacingTracker, PacingUpdate, detect_footsteps, pacing_from_steps
+from .footsteps import (
+    Footstep, FootstepDetector, PacingTracker, PacingUpdate, detect_footsteps, pacing_from_steps, robust_mean_pacing,
+)
 from .force_plate import (
     FullContactCheck, PlateGeometry, centre_of_pressure, check_full_contact, cop_inside_plate, correct_plate_force,
 )

@@ -4,7 +4,8 @@ A foot is in contact while its force is above a threshold. Heel strike and toe o
 threshold crossings (sub-sample times by linear interpolation, so per-step periods are not
 quantised to 1/fs), and the step's heel peak, mid-stance trough and toe-off peak come from
 :func:`step_shape`. The step frequency is the inverse of the time between consecutive heel
-strikes of opposite feet; the trial's pacing frequency is the mean of those.
+strikes of opposite feet; the trial's pacing frequency is the mean of those (start/stop
+steps left out, :func:`robust_mean_pacing`).
 """
 from __future__ import annotations
 
@@ -180,6 +181,21 @@ def detect_footsteps(
     return det.update(force_n, first_index)
 
 
+def robust_mean_pacing(step_frequencies_hz, tolerance: float = 0.2) -> float:
+    """Trial pacing frequency: mean of the step frequencies within ±tolerance of their median.
+
+    Gait start/stop steps (steps in place, the closing half step) give step frequencies far
+    from the walking rhythm; the thesis' "actual pacing frequency" is that of steady walking.
+    """
+    f = np.asarray(step_frequencies_hz, dtype=float)
+    f = f[np.isfinite(f)]
+    if f.size == 0:
+        return float("nan")
+    med = float(np.median(f))
+    keep = np.abs(f - med) <= tolerance * med
+    return float(np.mean(f[keep]))
+
+
 @dataclass(frozen=True)
 class PacingUpdate:
     """Pacing estimate after one heel strike.
@@ -189,7 +205,7 @@ class PacingUpdate:
         foot: foot of that heel strike.
         step_frequency_hz: 1/(time since the previous heel strike of the other foot), Hz.
         pacing_hz: 2/(time across the last step pair), Hz; NaN until two steps are known.
-        trial_pacing_hz: mean of all step frequencies so far, Hz.
+        trial_pacing_hz: robust mean of the step frequencies so far (:func:`robust_mean_pacing`), Hz.
     """
 
     heel_strike: int
@@ -217,7 +233,7 @@ class PacingTracker:
 
     @property
     def trial_pacing_hz(self) -> float:
-        return float(np.mean(self._freqs)) if self._freqs else float("nan")
+        return robust_mean_pacing(self._freqs)
 
     @property
     def step_frequencies_hz(self) -> np.ndarray:
@@ -244,7 +260,7 @@ class PacingTracker:
 
 
 def pacing_from_steps(steps: list[Footstep], max_step_period_s: float = 1.5) -> tuple[list[PacingUpdate], float]:
-    """Pacing updates and trial pacing frequency (mean step frequency, thesis 5.5.1), Hz."""
+    """Pacing updates and trial pacing frequency (robust mean step frequency, thesis 5.5.1), Hz."""
     tracker = PacingTracker(max_step_period_s)
     updates = [u for s in sorted(steps, key=lambda s: s.heel_strike_s) if (u := tracker.add(s)) is not None]
     return updates, tracker.trial_pacing_hz

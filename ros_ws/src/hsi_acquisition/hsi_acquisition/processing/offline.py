@@ -18,7 +18,7 @@ from .acceleration import design_filter, group_delay_s, mid_span_acceleration, z
 from .bridge_inertia import InertialMassEstimate, free_decay_slice, identify_inertial_mass, inertial_force
 from .config import ProcessingConfig
 from .errors import SignalError
-from .footsteps import FEET, Footstep, PacingUpdate, detect_footsteps, pacing_from_steps
+from .footsteps import FEET, Footstep, PacingUpdate, detect_footsteps, pacing_from_steps, robust_mean_pacing
 from .force_plate import centre_of_pressure, check_full_contact, correct_plate_force
 from .insole_calibration import InsoleCalibration, calibrate_insoles
 from .insoles import RowActivity, dead_rows, raw_sum, saturated_share, swing_offset_raw, to_newtons, zeroed
@@ -48,7 +48,8 @@ class TrialProcessing:
         insole_force_n: (n, 2) calibrated left/right foot force, N (NaN if uncalibrated).
         insole_calibration: the calibration used, or None.
         footsteps: insole footsteps of both feet in heel-strike order, surface-tagged.
-        pacing: pacing updates; ``pacing_hz`` the trial pacing frequency (mean step frequency).
+        pacing: pacing updates; ``pacing_hz`` the trial pacing frequency (robust mean step
+            frequency); ``pacing_hz_by_surface`` the same for the "BS" and "RS" steps.
         saturated_share_max: (left, right) largest share of sensels at 255 in any frame.
         dead_rows: per foot, rows that never responded under load.
         warnings: what to check.
@@ -74,6 +75,7 @@ class TrialProcessing:
     footsteps: list[Footstep]
     pacing: list[PacingUpdate]
     pacing_hz: float
+    pacing_hz_by_surface: dict[str, float]
     saturated_share_max: tuple[float, float]
     dead_rows: dict[str, np.ndarray] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
@@ -208,6 +210,10 @@ def process_trial(
             steps += detect_footsteps(insole_force[:, j], fs, threshold, foot)
     steps = sorted((_surface(s, window) for s in steps), key=lambda s: s.heel_strike_s)
     pacing, pacing_hz = pacing_from_steps(steps)
+    by_surface = {
+        surface: robust_mean_pacing([u.step_frequency_hz for u, s in _pacing_steps(pacing, steps) if s.surface == surface])
+        for surface in ("BS", "RS")
+    }
 
     fz, cop, plate_steps = np.full(n, np.nan), np.full((n, 2), np.nan), []
     if blocks.get("force_plate") is not None:
@@ -218,9 +224,14 @@ def process_trial(
         window_source=source, velocity=velocity, acceleration_mid_m_s2=a_mid, acceleration_filtered_m_s2=a_zero,
         acceleration_causal_m_s2=a_causal, filter_delay_s=group_delay_s(sos, fs, config.bridge_frequency_hz),
         force_plate_fz_n=fz, plate_cop_m=cop, plate_steps=plate_steps, insole_force_n=insole_force,
-        insole_calibration=calibration, footsteps=steps, pacing=pacing, pacing_hz=pacing_hz,
+        insole_calibration=calibration, footsteps=steps, pacing=pacing, pacing_hz=pacing_hz, pacing_hz_by_surface=by_surface,
         saturated_share_max=shares, dead_rows=dead, warnings=warnings,
     )
+
+
+def _pacing_steps(pacing: list[PacingUpdate], steps: list[Footstep]):
+    by_strike = {(s.heel_strike, s.foot): s for s in steps}
+    return [(u, by_strike[(u.heel_strike, u.foot)]) for u in pacing]
 
 
 def _surface(step: Footstep, window: OnBridgeWindow) -> Footstep:
