@@ -149,5 +149,10 @@ def test_force_plate_full_contact_check(approach_m):
               f"accepted {p.check.full_contact}")
         if share > 0.99:
             assert p.check.full_contact
+            inner = slice(p.start + 20, p.end - 20)  # away from the threshold crossings
+            cop = off.plate_cop_m[inner] + [rec.info.force_plate_x_m, rec.info.force_plate_y_m]
+            cop_err = np.max(np.abs(cop - np.column_stack([rec.truth.foot_x_m[inner, j], rec.truth.foot_y_m[inner, j]])))
+            print(f"  centre of pressure vs the foot's true CoP: max error {cop_err * 1e3:.2f} mm")
+            assert cop_err < 0.002
         elif share < 0.9:
             assert not p.check.full_contact

@@ -32,4 +32,6 @@ from .step_shape import StepShape, step_shape
 from .trigger import OnBridgeWindow, TriggerTracker, on_bridge_from_force, on_bridge_window
 from .walker_position import LineFitAccumulator, VelocityFit, WalkerPosition, walker_position, walking_velocity
 
-__all__ = [name for name in dir() if not name.startswith("_")]
+import types as _types
+
+__all__ = [name for name, obj in dict(globals()).items() if not name.startswith("_") and not isinstance(obj, _types.ModuleType)]
