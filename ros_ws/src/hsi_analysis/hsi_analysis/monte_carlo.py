@@ -1,0 +1,226 @@
+"""Monte Carlo propagation of measurement and model errors into the Δ metrics (thesis 4.5.2).
+
+Each sample draws, from non-parametric KDE error models (``statistics.KdeErrorModel``):
+- a relative error of the bridge frequency and of its damping, ε = (X − X_BM)/X (eq 4.8), so
+  the sampled property is X = X_BM/(1 − ε), shared by the RS and BS simulations of the sample;
+- a relative insole error per time sample for each surface's force, G = G_TS (1 + ε_i)
+  (eq 4.9–4.10).
+It then simulates R_RS and R_BS and forms Δ_S2HI, Δ_H2SI (eq 4.11–4.12) against the measured R_M.
+
+10⁴ samples per trial need a vectorised kernel: the model library steps one system at a time,
+so this module steps the single-mode MF model (thesis eq 4.3) for all samples at once with the
+exact first-order-hold discretisation of each sample's (f, ξ). Its agreement with
+``hsi_model``'s MF model is a unit test. Responses are read unfiltered: the single-mode
+response is already narrow-band, so a band-pass around the mode changes it little.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from hsi_model import bridge_preset
+
+from .errors import AnalysisInputError, require
+from .hsi_programme import ProgrammeOptions, TrialResult, _rs_segment, hsi_deltas
+from .response_simulation import continuous_walker, fit_trajectory
+from .statistics import KdeErrorModel, density_mode, probability_not_positive
+from .trial_record import TrialRecord
+
+
+@dataclass(frozen=True)
+class ErrorModels:
+    """KDE error models; None = that error is not sampled."""
+
+    insole: KdeErrorModel | None = None
+    frequency: KdeErrorModel | None = None
+    damping: KdeErrorModel | None = None
+
+
+@dataclass(frozen=True)
+class SurfaceLoad:
+    """A walker's generalised modal force φ1(x(t)) G(t) (N) and its nominal bridge mode."""
+
+    modal_force_n: np.ndarray
+    frequency_hz: float
+    damping_ratio: float
+
+
+@dataclass(frozen=True)
+class MonteCarloInputs:
+    """Everything one trial's Monte Carlo needs (single-mode MF, thesis eq 4.3–4.5)."""
+
+    fs_hz: float
+    modal_mass_kg: float
+    output_shape: float
+    window: int
+    rs: SurfaceLoad
+    bs: SurfaceLoad
+    r_m: float
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """Sampled responses and Δs, and the summaries reported per trial (thesis Fig 4.21)."""
+
+    r_rs: np.ndarray
+    r_bs: np.ndarray
+    delta_s2hi: np.ndarray
+    delta_h2si: np.ndarray
+    delta_hsi: np.ndarray
+
+    def summary(self) -> dict:
+        return {
+            "n_samples": int(self.r_rs.size),
+            "r_rs_mean": float(self.r_rs.mean()), "r_bs_mean": float(self.r_bs.mean()),
+            "delta_s2hi_mode": density_mode(self.delta_s2hi),
+            "delta_h2si_mode": density_mode(self.delta_h2si),
+            "delta_hsi_mode": density_mode(self.delta_hsi),
+            "p_s2hi_not_positive": probability_not_positive(self.delta_s2hi),
+            "p_h2si_not_positive": probability_not_positive(self.delta_h2si),
+        }
+
+
+def monte_carlo_inputs(record: TrialRecord, result: TrialResult,
+                       options: ProgrammeOptions | None = None) -> MonteCarloInputs:
+    """Continuous moving-force loads of the trial, as the programme applied them."""
+    options = options or ProgrammeOptions()
+    preset = bridge_preset(record.bridge_preset)
+    fs = record.fs_hz
+    on, off = record.on_bridge_index, record.off_bridge_index
+    trajectory = fit_trajectory(record.walker_position_m, fs, on, off)
+    window = min(record.n_samples - on, off - on + int(round(options.tail_s * fs)))
+    bridge = preset.modal_bridge(1)
+
+    def load(force, key):
+        g, x = continuous_walker(force, trajectory, window, preset.span_m)
+        phi = bridge.shape(x)[:, 0]
+        f, xi = result.sim_properties[key]
+        return SurfaceLoad(phi * g, f, xi)
+
+    rs_force, _, _ = _rs_segment(record, off - on)
+    return MonteCarloInputs(
+        fs_hz=fs, modal_mass_kg=float(bridge.modal_masses_kg[0]),
+        output_shape=float(bridge.shape(np.array([preset.accelerometer_x_m]))[0, 0]),
+        window=window, rs=load(rs_force, "RS"), bs=load(record.bs_force_n[on:off], "BS"),
+        r_m=result.r_m)
+
+
+def _step_coefficients(frequency_hz: np.ndarray, damping: np.ndarray, mass_kg: float,
+                       dt_s: float):
+    """Φ (N,2,2), Γa, Γb (N,2) of q̈ + 2ξωq̇ + ω²q = u/M for u linear over each step.
+
+    expm([[A h, B h, 0], [0, 0, 1], [0, 0, 0]]) holds Φ, the hold integral and the ramp
+    integral; scipy's expm works on the whole stack of samples at once.
+    """
+    n = frequency_hz.size
+    omega = 2 * np.pi * frequency_hz
+    aug = np.zeros((n, 4, 4))
+    aug[:, 0, 1] = dt_s
+    aug[:, 1, 0] = -omega ** 2 * dt_s
+    aug[:, 1, 1] = -2 * damping * omega * dt_s
+    aug[:, 1, 2] = dt_s / mass_kg
+    aug[:, 2, 3] = 1.0
+    e = scipy.linalg.expm(aug)
+    phi = e[:, :2, :2]
+    g_ramp = e[:, :2, 3]
+    g_zoh = e[:, :2, 2]
+    return phi, g_zoh - g_ramp, g_ramp
+
+
+def batched_peak_acceleration(modal_force_n: np.ndarray, frequency_hz: np.ndarray,
+                              damping_ratio: np.ndarray, modal_mass_kg: float,
+                              output_shape: float, fs_hz: float,
+                              force_error: KdeErrorModel | None = None,
+                              rng: np.random.Generator | None = None,
+                              chunk: int = 256) -> np.ndarray:
+    """max_t |φ_out q̈(t)| for each of N (f, ξ) samples under the same modal force history,
+    each sample's force multiplied by (1 + ε_i) with ε_i drawn per time sample if given."""
+    f = np.asarray(frequency_hz, dtype=float)
+    xi = np.asarray(damping_ratio, dtype=float)
+    require(f.shape == xi.shape and f.ndim == 1, "frequency_hz/damping_ratio",
+            "shapes differ", "pass two 1-D arrays, one entry per sample")
+    require(bool(np.all(f > 0) and np.all(xi >= 0) and np.all(xi < 1)), "frequency_hz/damping_ratio",
+            "non-physical samples", "clip the error draws so f > 0 and 0 <= ξ < 1")
+    u_all = np.asarray(modal_force_n, dtype=float)
+    phi, ga, gb = _step_coefficients(f, xi, modal_mass_kg, 1.0 / fs_hz)
+    p00, p01, p10, p11 = phi[:, 0, 0], phi[:, 0, 1], phi[:, 1, 0], phi[:, 1, 1]
+    ga0, ga1, gb0, gb1 = ga[:, 0], ga[:, 1], gb[:, 0], gb[:, 1]
+    omega = 2 * np.pi * f
+    k_over = omega ** 2
+    c_over = 2 * xi * omega
+    q = np.zeros(f.size)
+    v = np.zeros(f.size)
+    inv_m = 1.0 / modal_mass_kg
+    peak = np.zeros(f.size)
+    t0, t1, acc = np.empty(f.size), np.empty(f.size), np.empty(f.size)
+    u_prev = np.full(f.size, u_all[0]) if u_all.size else np.zeros(f.size)
+    for start in range(0, u_all.size, chunk):
+        block = u_all[start:start + chunk]
+        if force_error is not None:
+            scale = 1.0 + force_error.draw(rng, (block.size, f.size))
+            u_block = block[:, None] * scale
+        else:
+            u_block = np.broadcast_to(block[:, None], (block.size, f.size))
+        first = 1 if start == 0 else 0
+        if start == 0:
+            u_prev = u_block[0].copy()
+            np.maximum(peak, np.abs(u_prev * inv_m), out=peak)  # at rest: q̈ = u/M
+        for k in range(first, block.size):
+            u = u_block[k]
+            # in-place arithmetic: this loop runs ~10^4 times on arrays of 10^4 samples
+            np.multiply(p00, q, out=t0)
+            t0 += p01 * v
+            t0 += ga0 * u_prev
+            t0 += gb0 * u
+            np.multiply(p10, q, out=t1)
+            t1 += p11 * v
+            t1 += ga1 * u_prev
+            t1 += gb1 * u
+            q, t0 = t0, q
+            v, t1 = t1, v
+            np.multiply(u, inv_m, out=acc)
+            acc -= c_over * v
+            acc -= k_over * q
+            np.abs(acc, out=acc)
+            np.maximum(peak, acc, out=peak)
+            u_prev = u
+    return peak * abs(output_shape)
+
+
+def _bridge_draws(errors: ErrorModels, rng, n: int, f0: float, xi0: float):
+    eps_f = errors.frequency.draw(rng, n) if errors.frequency else np.zeros(n)
+    eps_xi = errors.damping.draw(rng, n) if errors.damping else np.zeros(n)
+    if np.any(eps_f >= 1) or np.any(eps_xi >= 1):
+        raise AnalysisInputError("frequency/damping error models: draws >= 1 make X = X_BM/(1−ε)"
+                                 " infinite; the relative errors must stay well below 1")
+    return 1.0 / (1.0 - eps_f), 1.0 / (1.0 - eps_xi)
+
+
+def decimation_factor(fs_hz: float, frequency_hz: float, min_samples_per_cycle: int) -> int:
+    """Largest step-down of the sample rate that keeps ``min_samples_per_cycle`` per mode
+    cycle; at 40 the peak read between samples is low by at most 1 − cos(π/40) = 0.3 %."""
+    return max(1, int(fs_hz // (min_samples_per_cycle * frequency_hz)))
+
+
+def run_monte_carlo(inputs: MonteCarloInputs, errors: ErrorModels, n_samples: int = 10_000,
+                    seed: int = 0, min_samples_per_cycle: int = 40) -> MonteCarloResult:
+    """Seeded Monte Carlo of R_RS, R_BS and the Δs of one trial (thesis 4.5.2).
+
+    The loads are stepped at a reduced rate (``decimation_factor``): the exact first-order-hold
+    step stays exact for the (smooth, < 15 Hz) walking force and the cost drops in proportion.
+    """
+    require(n_samples >= 1, "n_samples", f"got {n_samples}", "use at least 1 sample")
+    rng = np.random.default_rng(seed)
+    f_scale, xi_scale = _bridge_draws(errors, rng, n_samples, 1.0, 1.0)
+    f_max = max(inputs.rs.frequency_hz, inputs.bs.frequency_hz) * float(f_scale.max())
+    step = decimation_factor(inputs.fs_hz, f_max, min_samples_per_cycle)
+    peaks = {}
+    for name, load in (("rs", inputs.rs), ("bs", inputs.bs)):
+        xi = np.clip(load.damping_ratio * xi_scale, 0.0, 0.99)
+        peaks[name] = batched_peak_acceleration(
+            load.modal_force_n[:inputs.window:step], load.frequency_hz * f_scale, xi,
+            inputs.modal_mass_kg, inputs.output_shape, inputs.fs_hz / step, errors.insole, rng)
+    s2hi, h2si, hsi, _ = hsi_deltas(inputs.r_m, peaks["rs"], peaks["bs"])
+    return MonteCarloResult(peaks["rs"], peaks["bs"], s2hi, h2si, hsi)
