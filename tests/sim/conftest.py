@@ -1,17 +1,16 @@
 """Shared simulated trials for the sim tests (each takes about a second to generate)."""
 import dataclasses
+import sys
+from pathlib import Path
 
 import pytest
 
-from hsi_acquisition.sim import NoiseConfig, SimConfig, SimulatedTrial, record_trial
+HERE = str(Path(__file__).resolve().parent)
+if HERE not in sys.path:
+    sys.path.insert(0, HERE)
 
-QUIET = NoiseConfig(load_cell_n=0.0, force_plate_n=0.0, force_plate_nm=0.0, accelerometer_m_s2=0.0,
-                    trigger_v=0.0, torsion_ratio=0.0)
-
-
-def quiet_config(**sections) -> SimConfig:
-    """Monash preset without measurement noise, sections overridden by keyword."""
-    return dataclasses.replace(SimConfig(noise=QUIET), **sections)
+from hsi_acquisition.sim import SimConfig, SimulatedTrial, record_trial  # noqa: E402
+from sim_helpers import quiet_config  # noqa: E402
 
 
 @pytest.fixture(scope="session")
