@@ -298,7 +298,7 @@ class LabConfig:
         if self.load_cell_x_m or self.load_cell_y_m:
             if not (len(self.load_cell_x_m) == len(self.load_cell_y_m) == n):
                 raise SimConfigError("lab.load_cell_x_m and lab.load_cell_y_m need one entry per load_cell_names entry")
-            if n != 4 or sorted(set(self.load_cell_x_m)).__len__() != 2:
+            if n != 4 or len(set(self.load_cell_x_m)) != 2:
                 raise SimConfigError(
                     "lab.load_cell_x_m: the simulator supports four cells on two support lines "
                     "(x = 0 and x = L); give two cells at each support"

@@ -56,8 +56,9 @@ class SimulatedTrial:
             raise SimConfigError(f"seed must be a non-negative integer, got {seed!r}")
         self.config = config
         self.seed = int(seed)
-        streams = np.random.SeedSequence(self.seed).spawn(5)
-        gait_rng, rs_rng, insole_rng, noise_rng, _spare = (np.random.default_rng(s) for s in streams)
+        # Independent streams, so e.g. changing the noise level leaves the footsteps alone.
+        streams = np.random.SeedSequence(self.seed).spawn(4)
+        gait_rng, rs_rng, insole_rng, noise_rng = (np.random.default_rng(s) for s in streams)
         self.bridge: BridgeSetup = resolve_bridge(config.bridge)
         self.body: WalkerBody = walker_body(config.interaction, config.subject.mass_kg,
                                             self.bridge.frequencies_hz[0])
