@@ -62,6 +62,6 @@ def build_trial(mass_kg=75.0, pacing_hz=1.87, bs_dlfs=(0.4, 0.1, 0.06, 0.05),
                        subject_id=f"s{mass_kg:.0f}")
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def trial_factory():
     return build_trial

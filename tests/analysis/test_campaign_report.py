@@ -1,0 +1,70 @@
+"""Campaign tables, writers and reports on a small synthetic campaign; comfort classes."""
+import csv
+import json
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from hsi_analysis.campaign import (delta_table, dlf_table, hypothesis_table, response_table,
+                                   write_campaign)
+from hsi_analysis.errors import AnalysisInputError
+from hsi_analysis.hsi_programme import ProgrammeOptions, analyze_trial
+from hsi_analysis.metrics import ComfortClass, comfort_class, response_metrics
+from hsi_analysis.report import write_campaign_report, write_trial_report
+
+
+@pytest.fixture(scope="module")
+def results(trial_factory):
+    out = []
+    options = ProgrammeOptions(interacting_models=False, code_models=("kerr",))
+    for i, (mass, dlf3) in enumerate([(60, 0.05), (60, 0.045), (95, 0.04), (95, 0.042)]):
+        record = trial_factory(mass_kg=mass, bs_dlfs=(0.4, 0.1, dlf3, 0.05),
+                             rs_dlfs=(0.41, 0.1, 0.06, 0.05), fs_hz=250.0, decay_s=5.0,
+                             trial_id=f"t{i}")
+        out.append(analyze_trial(record, options))
+    return out
+
+
+def test_comfort_classes_on_setra_limits():
+    assert [comfort_class(a) for a in (0.0, 0.49, 0.5, 0.99, 1.0, 2.49, 2.5, 7.0)] == [
+        ComfortClass.CL1, ComfortClass.CL1, ComfortClass.CL2, ComfortClass.CL2,
+        ComfortClass.CL3, ComfortClass.CL3, ComfortClass.CL4, ComfortClass.CL4]
+    with pytest.raises(AnalysisInputError, match="a_max_m_s2"):
+        comfort_class(-1.0)
+    fs = 100.0
+    t = np.arange(500) / fs
+    m = response_metrics(0.8 * np.sin(2 * np.pi * 5 * t), fs)
+    assert m.a_max_m_s2 == pytest.approx(0.8, rel=1e-3)
+    assert m.max_rms_1s_m_s2 == pytest.approx(0.8 / np.sqrt(2), rel=1e-3)
+    assert m.comfort_class is ComfortClass.CL2
+
+
+def test_tables_follow_the_trials(results):
+    table = response_table(results, "r_m")
+    assert [row[0] for row in table.rows] == ["s60", "s95"]
+    assert table.rows[0][-1] == pytest.approx(np.mean([results[0].r_m, results[1].r_m]))
+    deltas = delta_table(results)
+    r_m = np.mean([r.r_m for r in results[:2]])
+    expected = (np.mean([r.r_rs for r in results[:2]]) - np.mean([r.r_bs for r in results[:2]])) / r_m
+    assert deltas.rows[0][3] == pytest.approx(expected)
+    p = hypothesis_table(results).rows[1][2]
+    assert p == pytest.approx(stats.ttest_ind([r.r_rs for r in results[2:]],
+                                              [r.r_bs for r in results[2:]]).pvalue)
+    dlf = dlf_table(results)
+    assert dlf.rows[2][3] < -10   # third harmonic lower on the bridge in every trial
+
+
+def test_writers_and_reports(results, tmp_path):
+    paths = write_campaign(results, tmp_path / "campaign")
+    with (tmp_path / "campaign" / "hsi_deltas.csv").open() as handle:
+        rows = list(csv.reader(handle))
+    assert rows[0][:3] == ["subject", "mass_ratio_percent", "pacing_hz"] and len(rows) == 3
+    data = json.loads((tmp_path / "campaign" / "campaign.json").read_text())
+    assert len(data["trials"]) == 4 and len(paths) == 7
+    page = write_trial_report(results[0], tmp_path / "trials")
+    text = page.read_text()
+    assert "data:image/png;base64," in text and "delta_hsi" in text
+    assert (tmp_path / "trials" / "t0.png").stat().st_size > 10_000
+    page = write_campaign_report(results, tmp_path / "report")
+    assert "hsi_deltas" in page.read_text()
