@@ -23,6 +23,9 @@ setup(
             "sim_node = hsi_acquisition.sim_node:main",
             "processing_node = hsi_acquisition.processing_node:main",
             "block_publisher = hsi_acquisition.tools.block_publisher:main",
+            "daq_driver = hsi_acquisition.drivers.daq_node:main",
+            "tekscan_driver = hsi_acquisition.drivers.tekscan_node:main",
+            "foxglove_bridge = hsi_acquisition.live_view:main",
         ],
     },
 )
