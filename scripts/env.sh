@@ -8,6 +8,8 @@ export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 # DDS traffic never leaves this machine (SPEC.md section 3).
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# Reliable writers heartbeat every 20 ms (config/fastdds.xml) so acknowledgements are prompt.
+export FASTRTPS_DEFAULT_PROFILES_FILE="$_HSI_ROOT/config/fastdds.xml"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( ($$ % 100) + 101 ))}"
 if [[ "${1:-}" != "--no-workspace" && -f "$_HSI_ROOT/ros_ws/install/setup.sh" ]]; then
   # colcon's setup.sh uses unset variables; relax nounset while sourcing it.

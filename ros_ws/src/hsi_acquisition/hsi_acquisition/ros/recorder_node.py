@@ -95,11 +95,21 @@ class RecorderNode(Node):
               file=sys.stderr, flush=True)
 
 
+def _fast_executor():
+    """rclpy's C++ events executor when available: several times less overhead per message
+    than the Python single-threaded executor, which matters at tens of thousands of msgs/s."""
+    try:
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    except ImportError:
+        return SingleThreadedExecutor()
+
+
 def run(args) -> int:
     rclpy.init(args=None)
     node = RecorderNode(args.output, args.topics or [], args.regex, args.name, args.flush_period,
                         args.end_grace, args.stop_after_trials, args.duration, args.quiet)
-    executor = SingleThreadedExecutor()
+    executor = _fast_executor()
     executor.add_node(node)
     try:
         while rclpy.ok() and not node.done:

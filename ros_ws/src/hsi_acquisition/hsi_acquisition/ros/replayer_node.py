@@ -23,7 +23,9 @@ from ..progress import Progress
 from ..topics import CLOCK
 from .qos import qos_for_topic
 
-ACK_EVERY = 200
+# In as-fast-as-possible mode, wait for reliable subscribers' acknowledgements this often
+# (well inside the subscribers' keep-last depth, so a slow reader loses nothing).
+ACK_EVERY = 300
 
 
 class ReplayerNode(Node):
@@ -72,13 +74,15 @@ def run(args) -> int:
             total = sum(c.msgcount for c in bag.connections if c.topic in selected)
             start_ns = bag.start_time_ns + int(args.start_offset * 1e9)
             loops = 0
+            t0 = time.monotonic()
             while True:
                 sent = _play_once(node, bag, list(selected), start_ns, args, total)
                 loops += 1
                 if not args.loop or not rclpy.ok():
                     break
             node.wait_acked()
-            print(f"[replay] done: {sent} messages x {loops} pass(es)", file=sys.stderr)
+            print(f"[replay] done: {sent} messages x {loops} pass(es) streamed in "
+                  f"{time.monotonic() - t0:.3f} s", file=sys.stderr)
             node.destroy_node()
     except KeyboardInterrupt:
         pass
