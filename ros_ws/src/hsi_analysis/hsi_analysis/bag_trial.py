@@ -1,0 +1,335 @@
+"""From a trial's raw message stream (a bag, or the live topics) to a ``TrialRecord``.
+
+One pure path serves both the offline ``hsi analyze`` and the analysis node: decoded
+messages (rosbags or rclpy objects, same attribute names) go into a :class:`TrialBuffer`
+by their sample indices (data time, never arrival time); :func:`trial_from_buffer` then
+runs the acquisition's whole-trial processing core (``process_trial``: zero-phase filter,
+inertial mass M_I identified from the free decay, thesis 5.3.2) and cuts the record into
+the bridge-surface part and the rigid-surface walk (thesis Fig 5.6):
+
+- BS window [on, off): the ON_BRIDGE/OFF_BRIDGE events, else the trigger pulses;
+- BS record: samples [0, RS_START) — walk, crossing and free decay on one time base;
+- RS walk [RS_START, RS_END): the insoles' total force (the strong floor has no other
+  instrument); its own time base starts at RS_START;
+- subject mass, bridge preset, pacing target: the TrialInfo message, else custom_data.
+
+No rclpy import here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from hsi_acquisition.messages import EVENT_NAMES, insole_block_frames, sample_block_array
+from hsi_acquisition.processing import (MONASH_FILTER, WARWICK_FILTER, PlateGeometry,
+                                        ProcessingConfig, TrialProcessing, default_layout, process_trial)
+from hsi_acquisition.processing.errors import ProcessingError
+from hsi_acquisition.topics import (RAW_DAQ_DEVICES, RAW_PREFIX, TRIAL_EVENTS, TRIAL_INFO,
+                                    raw_device_topic)
+from hsi_model import bridge_preset
+
+from .errors import AnalysisInputError, TrialRecordError
+from .trial_record import Footstep, TrialRecord
+
+REQUIRED_DEVICES = ("load_cells", "accelerometers")
+INSOLES = ("insole_left", "insole_right")
+RAW_TOPICS = tuple(raw_device_topic(d) for d in RAW_DAQ_DEVICES + INSOLES)
+
+
+class TrialInputError(AnalysisInputError):
+    """A trial's messages lack a topic or field the analysis needs."""
+
+
+@dataclass(frozen=True)
+class TrialMeta:
+    """Trial metadata the analysis uses (from TrialInfo or the bag's custom_data)."""
+
+    trial_id: str
+    subject_id: str
+    subject_mass_kg: float
+    bridge_preset: str
+    fs_hz: float
+    target_pacing_hz: float = float("nan")
+    insole_raw_per_n: tuple[float, float] | None = None
+    source: str = ""
+
+    @classmethod
+    def from_msg(cls, msg) -> "TrialMeta":
+        cal = (float(msg.insole_left_raw_per_n), float(msg.insole_right_raw_per_n))
+        return cls(str(msg.trial_id), str(msg.subject_id), float(msg.subject_mass_kg),
+                   str(msg.bridge_preset), float(msg.sample_rate_hz),
+                   float(msg.target_pacing_hz), cal if min(cal) > 0 else None, str(msg.source))
+
+    @classmethod
+    def from_custom_data(cls, data: dict[str, str], where: str) -> "TrialMeta":
+        def get(name: str, default=None):
+            value = data.get(f"hsi.{name}", default)
+            if value is None:
+                raise TrialInputError(f"{where}: no {TRIAL_INFO} message and custom_data has no "
+                                      f"hsi.{name}; record the trial info with the bag")
+            return value
+        try:
+            cal = (float(get("insole_left_raw_per_n", 0)), float(get("insole_right_raw_per_n", 0)))
+            return cls(get("trial_id"), get("subject_id", ""), float(get("subject_mass_kg")),
+                       get("bridge_preset"), float(get("sample_rate_hz")),
+                       float(get("target_pacing_hz", "nan")), cal if min(cal) > 0 else None,
+                       get("source", ""))
+        except ValueError as exc:
+            raise TrialInputError(f"{where}: custom_data trial metadata is not numeric ({exc})") \
+                from None
+
+
+@dataclass
+class TrialBuffer:
+    """Raw blocks of one trial placed by sample index (index 0 = trigger).
+
+    Blocks may arrive in any order; a gap stays NaN (DAQ) or zero frames (insoles) and is
+    reported by :meth:`gaps`. ``where`` names the source (bag path or topic) in errors.
+    """
+
+    where: str = "trial"
+    meta: TrialMeta | None = None
+    events: dict[str, int] = field(default_factory=dict)
+    _blocks: dict[str, list[tuple[int, np.ndarray]]] = field(default_factory=dict)
+    _channels: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def add_samples(self, device: str, first_index: int, data: np.ndarray,
+                    channels: tuple[str, ...]) -> None:
+        known = self._channels.setdefault(device, tuple(channels))
+        if known != tuple(channels):
+            raise TrialInputError(f"{self.where}: {device} channels changed from {known} to "
+                                  f"{tuple(channels)} within the trial")
+        self._blocks.setdefault(device, []).append((int(first_index), np.asarray(data)))
+
+    def add_insole(self, foot: str, first_index: int, frames: np.ndarray) -> None:
+        self._blocks.setdefault(f"insole_{foot}", []).append((int(first_index), frames))
+
+    def add_event(self, kind: str, sample_index: int) -> None:
+        self.events[kind] = int(sample_index)
+
+    def n_samples(self) -> int:
+        ends = [i + a.shape[0] for dev in RAW_DAQ_DEVICES for i, a in self._blocks.get(dev, [])]
+        return max(ends, default=0)
+
+    def channels(self, device: str) -> tuple[str, ...]:
+        return self._channels.get(device, ())
+
+    def assemble(self, device: str, n: int) -> np.ndarray | None:
+        """(n, ...) array of a device; NaN (DAQ) / 0 (insole) where no block covered."""
+        blocks = self._blocks.get(device)
+        if not blocks:
+            return None
+        shape = blocks[0][1].shape[1:]
+        is_insole = device in INSOLES
+        out = np.zeros((n,) + shape, np.uint8) if is_insole else np.full((n,) + shape, np.nan)
+        for first, data in blocks:
+            stop = min(first + data.shape[0], n)
+            if stop > first:
+                out[first:stop] = data[:stop - first]
+        return out
+
+    def covered(self, device: str, n: int) -> int:
+        """Samples of [0, n) that at least one block of ``device`` covered."""
+        mask = np.zeros(n, bool)
+        for first, data in self._blocks.get(device, []):
+            mask[first:min(first + data.shape[0], n)] = True
+        return int(mask.sum())
+
+
+def add_message(buffer: TrialBuffer, topic: str, msg) -> None:
+    """Route one decoded message (rosbags or rclpy) into the buffer by its topic."""
+    if topic == TRIAL_INFO:
+        buffer.meta = TrialMeta.from_msg(msg)
+    elif topic == TRIAL_EVENTS:
+        kind = EVENT_NAMES.get(int(msg.event))
+        if kind is not None:
+            buffer.add_event(kind, int(msg.sample_index))
+    elif topic.startswith(RAW_PREFIX):
+        device = topic[len(RAW_PREFIX):]
+        if device in INSOLES:
+            buffer.add_insole(device.removeprefix("insole_"), int(msg.first_index),
+                              insole_block_frames(msg))
+        elif device in RAW_DAQ_DEVICES:
+            buffer.add_samples(device, int(msg.first_index), sample_block_array(msg),
+                               tuple(msg.channel_names))
+
+
+@dataclass
+class LoadedTrial:
+    """A trial ready for the programme: the record, the processing behind it, metadata."""
+
+    record: TrialRecord
+    processing: TrialProcessing
+    meta: TrialMeta
+    events: dict[str, int]
+    warnings: list[str]
+
+
+def processing_config(meta: TrialMeta, where: str) -> ProcessingConfig:
+    """Processing parameters of a trial from its bridge preset and subject (SPEC 4)."""
+    try:
+        preset = bridge_preset(meta.bridge_preset)
+    except Exception as exc:  # noqa: BLE001 - the preset library raises its own kinds
+        raise TrialInputError(f"{where}: bridge_preset {meta.bridge_preset!r} unknown ({exc}); "
+                              "use 'monash' or 'warwick'") from None
+    filt = WARWICK_FILTER if preset.name == "warwick" else MONASH_FILTER
+    plate = PlateGeometry(covering_thickness_m=float(preset.covering_thickness_m or 0.0),
+                          moving_mass_kg=float(preset.force_plate_moving_mass_kg or 0.0))
+    return ProcessingConfig(layout=default_layout(preset.span_m, preset.width_m),
+                            inertial_mass_kg=float(preset.inertial_mass_kg or 0.0),
+                            fs_hz=meta.fs_hz, bridge_frequency_hz=preset.frequencies_hz[0],
+                            acceleration_filter=filt, plate=plate,
+                            subject_mass_kg=meta.subject_mass_kg,
+                            insole_raw_per_n=meta.insole_raw_per_n)
+
+
+def _check_meta(meta: TrialMeta | None, where: str) -> TrialMeta:
+    if meta is None:
+        raise TrialInputError(f"{where}: no trial info ({TRIAL_INFO} message or custom_data)")
+    if not (np.isfinite(meta.subject_mass_kg) and meta.subject_mass_kg > 0):
+        raise TrialInputError(f"{where}: TrialInfo.subject_mass_kg is {meta.subject_mass_kg}; "
+                              "the analysis needs the subject's mass in kg (> 0)")
+    if not (np.isfinite(meta.fs_hz) and meta.fs_hz > 0):
+        raise TrialInputError(f"{where}: TrialInfo.sample_rate_hz is {meta.fs_hz}; must be > 0 Hz")
+    return meta
+
+
+def _window(buffer: TrialBuffer, processing: TrialProcessing, n: int) -> tuple[int, int]:
+    on = buffer.events.get("on_bridge", processing.window.on_index)
+    off = buffer.events.get("off_bridge", processing.window.off_index)
+    if on is None or off is None or not 0 <= on < off <= n:
+        raise TrialInputError(f"{buffer.where}: no usable on/off-bridge window (events "
+                              f"{TRIAL_EVENTS} ON_BRIDGE/OFF_BRIDGE or trigger pulses); got "
+                              f"on={on}, off={off} in {n} samples")
+    return int(on), int(off)
+
+
+def _rs_window(buffer: TrialBuffer, off: int, n: int) -> tuple[int, int]:
+    start = buffer.events.get("rs_start")
+    end = buffer.events.get("rs_end", n)
+    if start is None:
+        raise TrialInputError(f"{buffer.where}: no RS_START event on {TRIAL_EVENTS}; the "
+                              "rigid-surface walk cannot be found")
+    end = min(int(end), n)
+    if not off < start < end:
+        raise TrialInputError(f"{buffer.where}: RS_START={start}/RS_END={end} must follow "
+                              f"the off-bridge mark {off} within {n} samples")
+    return int(start), end
+
+
+def _footsteps(processing: TrialProcessing, start: int, stop: int, offset: int
+               ) -> tuple[Footstep, ...]:
+    return tuple(Footstep(s.foot, s.heel_strike - offset, s.toe_off - offset)
+                 for s in processing.footsteps if start <= s.heel_strike and s.toe_off <= stop)
+
+
+def _pacing(processing: TrialProcessing, surface: str, meta: TrialMeta, where: str) -> float:
+    for value in (processing.pacing_hz_by_surface.get(surface), processing.pacing_hz,
+                  meta.target_pacing_hz):
+        if value is not None and np.isfinite(value) and value > 0:
+            return float(value)
+    raise TrialInputError(f"{where}: no {surface} pacing frequency (no insole footsteps and no "
+                          "TrialInfo.target_pacing_hz); check the insole topics")
+
+
+def trial_from_buffer(buffer: TrialBuffer) -> LoadedTrial:
+    """Process a complete trial buffer into a LoadedTrial (see module docstring)."""
+    where = buffer.where
+    meta = _check_meta(buffer.meta, where)
+    n = buffer.events.get("end") or buffer.n_samples()
+    n = min(n, buffer.n_samples())
+    blocks = {}
+    for device in RAW_DAQ_DEVICES:
+        array = buffer.assemble(device, n)
+        if array is None:
+            if device in REQUIRED_DEVICES:
+                raise TrialInputError(f"{where}: topic {raw_device_topic(device)} missing or "
+                                      "empty; the analysis needs it")
+            continue
+        blocks[device] = array
+    config = processing_config(meta, where)
+    if buffer.channels("load_cells") != config.layout.names:
+        raise TrialInputError(f"{where}: {raw_device_topic('load_cells')} channels "
+                              f"{buffer.channels('load_cells')} differ from the layout "
+                              f"{config.layout.names}")
+    frames = {d: buffer.assemble(d, n) for d in INSOLES}
+    missing = [raw_device_topic(d) for d, f in frames.items() if f is None]
+    if missing:
+        raise TrialInputError(f"{where}: topic(s) {missing} missing; the rigid-surface force "
+                              "comes from the insoles")
+    try:
+        processing = process_trial(blocks, config, frames, identify_inertia=True)
+    except (ProcessingError, ValueError) as exc:
+        raise TrialInputError(f"{where}: processing failed: {exc}") from None
+    warnings = list(processing.warnings)
+    for device in (*blocks, *INSOLES):
+        got = buffer.covered(device, n)
+        if got < n:
+            warnings.append(f"{raw_device_topic(device)}: {n - got} of {n} samples missing "
+                            "(lost blocks?)")
+    on, off = _window(buffer, processing, n)
+    rs0, rs1 = _rs_window(buffer, off, n)
+    record = _record(processing, meta, on, off, rs0, rs1, where, blocks)
+    return LoadedTrial(record, processing, meta, dict(buffer.events), warnings)
+
+
+def _record(processing: TrialProcessing, meta: TrialMeta, on: int, off: int, rs0: int,
+            rs1: int, where: str, blocks: dict) -> TrialRecord:
+    insole = processing.insole_force_n
+    if not np.all(np.isfinite(insole[rs0:rs1])):
+        raise TrialInputError(f"{where}: insole forces on the rigid-surface walk are not "
+                              "calibrated/complete; check the insole topics and subject mass")
+    bs = slice(0, rs0)
+    force = np.nan_to_num(processing.walker.force_n[bs])
+    acc = processing.acceleration_mid_m_s2[bs]
+    if not np.all(np.isfinite(acc)):
+        raise TrialInputError(f"{where}: accelerometer samples missing on the bridge walk")
+    cells = np.asarray(blocks["load_cells"], float)[bs]
+    try:
+        return TrialRecord(
+            trial_id=meta.trial_id, fs_hz=meta.fs_hz, subject_mass_kg=meta.subject_mass_kg,
+            bridge_preset=meta.bridge_preset, bs_force_n=force,
+            walker_position_m=processing.walker.x_m[bs], acceleration_m_s2=acc,
+            on_bridge_index=on, off_bridge_index=off, rs_force_n=insole[rs0:rs1].sum(axis=1),
+            bs_pacing_hz=_pacing(processing, "BS", meta, where),
+            rs_pacing_hz=_pacing(processing, "RS", meta, where), subject_id=meta.subject_id,
+            target_pacing_hz=meta.target_pacing_hz, acceleration_is_filtered=False,
+            bs_insole_n=np.nan_to_num(insole[bs]), rs_insole_n=insole[rs0:rs1],
+            bs_footsteps=_footsteps(processing, 0, rs0, 0),
+            rs_footsteps=_footsteps(processing, rs0, rs1, rs0),
+            load_cell_total_n=np.nan_to_num((cells - processing.tare_n).sum(axis=1)),
+            metadata={"inertial_mass_kg": processing.inertial_mass_kg, "rs_start_index": rs0,
+                      "rs_end_index": rs1, "window_source": processing.window_source,
+                      "source": meta.source})
+    except TrialRecordError as exc:
+        raise TrialInputError(f"{where}: {exc}") from None
+
+
+def read_trial_bag(path: Path) -> TrialBuffer:
+    """Fill a TrialBuffer from a trial bag (BagError if it is not a readable bag)."""
+    from hsi_acquisition.bag.reader import BagReader
+    path = Path(path)
+    buffer = TrialBuffer(where=str(path))
+    with BagReader(path) as reader:
+        topics = {c.topic for c in reader.connections}
+        wanted = [t for t in (*RAW_TOPICS, TRIAL_INFO, TRIAL_EVENTS) if t in topics]
+        for raw in reader.messages(wanted):
+            try:
+                add_message(buffer, raw.topic, reader.decode(raw))
+            except ValueError as exc:
+                raise TrialInputError(f"{path}: bad message on {raw.topic}: {exc}") from None
+        if buffer.meta is None:
+            buffer.meta = TrialMeta.from_custom_data(reader.custom_data(), str(path))
+    return buffer
+
+
+def load_trial_bag(path: Path) -> LoadedTrial:
+    """Bag → LoadedTrial (reading + processing); errors name the bag and what is missing."""
+    return trial_from_buffer(read_trial_bag(path))
+
+
+__all__ = ["INSOLES", "LoadedTrial", "RAW_TOPICS", "TrialBuffer", "TrialInputError",
+           "TrialMeta", "add_message", "load_trial_bag", "processing_config", "read_trial_bag",
+           "trial_from_buffer"]
