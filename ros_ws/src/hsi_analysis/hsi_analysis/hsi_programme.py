@@ -33,7 +33,8 @@ from .metrics import (AccelerationFilter, ComfortClass, comfort_class, filter_ac
                       filter_for_bridge, max_abs, max_running_rms)
 from .response_simulation import (AmplitudeDependence, Trajectory, contacts_from_insole,
                                   continuous_walker, discrete_walker, fit_trajectory,
-                                  simulate_with_amplitude_dependence, trial_bridge)
+                                  simulate_with_amplitude_dependence, tabulate_dependence,
+                                  trial_bridge)
 from .trial_record import Footstep, TrialRecord
 
 CODE_MODELS = ("young", "iso10137", "brownjohn", "kerr")
@@ -44,7 +45,8 @@ class ProgrammeOptions:
     """Choices of the programme; defaults follow the thesis.
 
     force_model "continuous" (eq 6.16) or "discrete" footfalls from the insoles (eq 6.17).
-    amplitude_dependent: use ξ(a), f(a) identified from the trial's free decay.
+    amplitude_dependent: MF runs use ξ(a), f(a) identified from the trial's free decay,
+    updated cycle by cycle (thesis 6.5.1, ``hsi_model.amplitude_dependent``; mode 1 only).
     tail_s: seconds after off-bridge included in R_M and the simulations (the peak can come
     just after the walker leaves). filter: None = the bridge preset's filter.
     decay_edge_s: end of a record-final free decay left out of the identification (filter
@@ -68,6 +70,10 @@ class ProgrammeOptions:
         if self.force_model not in ("continuous", "discrete"):
             raise AnalysisInputError(f"ProgrammeOptions.force_model: {self.force_model!r}; "
                                      "use 'continuous' or 'discrete'")
+        if self.amplitude_dependent and self.n_modes != 1:
+            raise AnalysisInputError("ProgrammeOptions.n_modes: the cycle-by-cycle amplitude "
+                                     "dependence is mode 1 only; set n_modes=1 or "
+                                     "amplitude_dependent=False")
         if self.tail_s < 0:
             raise AnalysisInputError("ProgrammeOptions.tail_s: negative; use seconds >= 0")
 
@@ -176,7 +182,7 @@ def _decay_dependence(record: TrialRecord, filtered: np.ndarray, options: Progra
         return None, None  # a non-physical fit: fall back to the preset's properties
     if not options.amplitude_dependent:
         return decay, None
-    return decay, AmplitudeDependence(decay.damping_curve, decay.frequency_curve)
+    return decay, tabulate_dependence(decay.damping_curve, decay.frequency_curve, lo, hi)
 
 
 def _rs_segment(record: TrialRecord, n_crossing: int) -> tuple[np.ndarray, int, float]:
@@ -224,13 +230,12 @@ def analyze_trial(record: TrialRecord, options: ProgrammeOptions | None = None) 
     trajectory = fit_trajectory(record.walker_position_m, fs, on, off)
     x_out = preset.accelerometer_x_m
 
-    def peak(acc: np.ndarray) -> float:
-        return max_abs(filter_acceleration(acc, fs, spec)[:n_window])
-
-    def run(kind, force, position, pedestrians=None, dependent=True, **opts):
-        result = simulate_with_amplitude_dependence(
-            kind, bridge, fs, force, position, x_out, dependence if dependent else None,
-            peak_of=peak, pedestrians=pedestrians, method=options.method, **opts)
+    def run(kind, force, position, pedestrians=None, **opts):
+        dep = dependence if kind == "MF" else None
+        if dep is None:
+            opts["method"] = options.method  # the cycle-by-cycle model always steps exactly
+        result = simulate_with_amplitude_dependence(kind, bridge, fs, force, position, x_out,
+                                                    dep, pedestrians=pedestrians, **opts)
         return filter_acceleration(result.acceleration_m_s2, fs, spec)[:n_window], \
             (result.frequency_hz, result.damping_ratio)
 
@@ -263,7 +268,7 @@ def analyze_trial(record: TrialRecord, options: ProgrammeOptions | None = None) 
         rs_cont = continuous_walker(rs_force, trajectory, n_sim, preset.span_m)
         simulated["MSMD"], props["MSMD"] = run("MSMD", *rs_cont, pedestrians=[walker])
         simulated["EMF"], props["EMF"] = run("EMF", *rs_cont, pedestrians=[walker],
-                                             dependent=False, pacing_hz=f_b / k, harmonic=k)
+                                             pacing_hz=f_b / k, harmonic=k)
         r_interacting = {"MSMD": float(max_abs(simulated["MSMD"])),
                          "EMF": float(max_abs(simulated["EMF"]))}
 

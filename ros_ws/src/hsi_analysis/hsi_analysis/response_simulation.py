@@ -5,21 +5,20 @@ is one whole-record run of an ``hsi_model.make_model`` model; this module only a
 walker inputs (continuous force along a straight-line trajectory, or discrete footfalls at the
 measured foot positions, thesis eq 6.16–6.18) and the bridge properties.
 
-Amplitude-dependent bridge properties (thesis 4.3.1, 6.5.1): the model library steps with
-constant modal properties, so the identified curves ξ(a), f(a) are applied by an
-equivalent-linear iteration — simulate, read the peak acceleration, take ξ and f at that
-amplitude, simulate again — until the peak changes by less than ``tolerance``. This replaces
-the thesis' cycle-by-cycle update, which the model library does not offer.
+Amplitude-dependent bridge properties (thesis 4.3.1, 6.5.1, eq 6.15): the identified curves
+ξ(a), f(a) are tabulated and the moving-force run is made with the model library's
+cycle-by-cycle model (``hsi_model.amplitude_dependent.CycleByCycleModalModel``): mode 1 takes
+the properties at the amplitude of the last response peak, updated at every peak. That model
+is a mode-1 moving force; interacting models (MSMD/EMF) use the constant identified values.
 """
 from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
 
 from hsi_model import WalkerBlock, bridge_preset, make_model
+from hsi_model.amplitude_dependent import AmplitudeDependence, CycleByCycleModalModel
 from hsi_model.metrics import max_abs
 
 from .errors import TrialRecordError, require
@@ -89,47 +88,43 @@ def simulate_acceleration(kind: str, bridge, fs_hz: float, force_n: np.ndarray,
 
 
 @dataclass(frozen=True)
-class AmplitudeDependence:
-    """Identified ξ(a) and f(a) (callables of acceleration amplitude in m/s²)."""
-
-    damping_ratio: Callable[[float], float]
-    frequency_hz: Callable[[float], float]
-
-
-@dataclass(frozen=True)
 class SimulatedResponse:
-    """Acceleration history (m/s²) and the mode-1 properties it was computed with."""
+    """Acceleration history (m/s²) and the mode-1 properties it ended with."""
 
     acceleration_m_s2: np.ndarray
     frequency_hz: float
     damping_ratio: float
-    iterations: int
+
+
+def tabulate_dependence(damping_curve, frequency_curve, amplitude_min_m_s2: float,
+                        amplitude_max_m_s2: float, n_points: int = 64) -> AmplitudeDependence:
+    """ξ(a), f(a) tabulated over the identified amplitude range only; outside it the
+    cycle-by-cycle model holds the end values (a fitted line is not trusted beyond its data)."""
+    a = np.linspace(amplitude_min_m_s2, amplitude_max_m_s2, n_points)
+    return AmplitudeDependence(a, np.asarray(damping_curve(a), float),
+                               np.asarray(frequency_curve(a), float))
 
 
 def simulate_with_amplitude_dependence(
         kind: str, bridge, fs_hz: float, force_n, position_m, output_x_m: float,
-        dependence: AmplitudeDependence | None, peak_of: Callable[[np.ndarray], float] = max_abs,
-        iterations: int = 4, tolerance: float = 0.005, pedestrians=None,
-        **opts) -> SimulatedResponse:
-    """Equivalent-linear amplitude dependence (see module docstring); plain run if None."""
+        dependence: AmplitudeDependence | None, pedestrians=None, **opts) -> SimulatedResponse:
+    """One whole-record run; MF with ``dependence`` steps cycle by cycle (thesis eq 6.15)."""
     freq, xi = float(bridge.frequencies_hz[0]), float(bridge.damping_ratios[0])
-    acc = simulate_acceleration(kind, bridge, fs_hz, force_n, position_m, output_x_m,
-                                pedestrians=pedestrians, **dict(opts))
     if dependence is None:
-        return SimulatedResponse(acc, freq, xi, 1)
-    peak = peak_of(acc)
-    done = 1
-    for done in range(2, iterations + 2):
-        freq = float(dependence.frequency_hz(peak))
-        xi = float(dependence.damping_ratio(peak))
-        acc = simulate_acceleration(kind, with_mode_one(bridge, freq, xi), fs_hz, force_n,
-                                    position_m, output_x_m, pedestrians=pedestrians, **dict(opts))
-        new_peak = peak_of(acc)
-        converged = abs(new_peak - peak) <= tolerance * max(peak, 1e-12)
-        peak = new_peak
-        if converged:
-            break
-    return SimulatedResponse(acc, freq, xi, done)
+        acc = simulate_acceleration(kind, bridge, fs_hz, force_n, position_m, output_x_m,
+                                    pedestrians=pedestrians, **dict(opts))
+        return SimulatedResponse(acc, freq, xi)
+    require(kind.upper() == "MF", "dependence", f"given for a {kind} model",
+            "cycle-by-cycle amplitude dependence is a moving-force (MF) model; pass None")
+    force = np.asarray(force_n, dtype=float)
+    pos = np.asarray(position_m, dtype=float)
+    if force.ndim == 1:
+        force, pos = force[:, None], pos[:, None]
+    model = CycleByCycleModalModel("MF_amplitude_dependent", bridge, np.array([output_x_m]),
+                                   fs_hz, dependence)
+    acc = model.step(WalkerBlock(0, fs_hz, force, pos)).acceleration_m_s2[:, 0]
+    xi, freq = dependence.at(max_abs(acc))
+    return SimulatedResponse(acc, freq, xi)
 
 
 def continuous_walker(force_n: np.ndarray, trajectory: Trajectory, n_total: int,
