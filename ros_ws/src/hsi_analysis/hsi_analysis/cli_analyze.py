@@ -1,0 +1,155 @@
+"""``hsi analyze``: trial bags → every number (JSON + CSV) and a report (PNG + HTML).
+
+    hsi analyze BAG [BAG ...]        results into <bag>/analysis/, a table per trial
+    hsi analyze --campaign DIR       every trial bag in DIR, then campaign tables, the MSMD
+                                     calibration (thesis 7.4) and a report in DIR/analysis/
+
+Bad input (not a bag, a missing topic, subject mass 0, ...) gives one line on stderr and
+exit code 2; in a campaign the bad bags are listed and the rest is still analysed.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from hsi_acquisition.bag.errors import BagError
+from hsi_acquisition.processing.errors import ProcessingError
+from hsi_acquisition.progress import Progress
+
+from .bag_trial import LoadedTrial, load_trial_bag
+from .errors import AnalysisError
+from .hsi_programme import ProgrammeOptions, TrialResult, analyze_trial
+from .trial_outputs import result_table, write_trial_outputs
+
+INPUT_ERRORS = (AnalysisError, BagError, ProcessingError, ValueError)
+OUTPUT_DIR = "analysis"
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="hsi analyze", description="analyse trial bags")
+    p.add_argument("bags", nargs="*", type=Path, help="trial bag directories (or .mcap files)")
+    p.add_argument("--campaign", type=Path, default=None,
+                   help="folder of trial bags: analyse all, then campaign tables/calibration")
+    p.add_argument("--force-model", choices=("continuous", "discrete"), default="continuous",
+                   help="MF walker input: continuous force (eq 6.16) or insole footfalls (6.17)")
+    p.add_argument("--constant-properties", action="store_true",
+                   help="bridge f, xi constant (no cycle-by-cycle amplitude dependence)")
+    p.add_argument("--no-report", action="store_true", help="numbers only, no PNG/HTML")
+    p.add_argument("--no-calibration", action="store_true",
+                   help="campaign without the MSMD calibration (faster)")
+    p.add_argument("--output", type=Path, default=None,
+                   help="campaign output folder (default: DIR/analysis)")
+    p.add_argument("--quiet", action="store_true", help="no result tables")
+    return p
+
+
+def options_from_args(args) -> ProgrammeOptions:
+    return ProgrammeOptions(force_model=args.force_model,
+                            amplitude_dependent=not args.constant_properties)
+
+
+def analyze_bag(path: Path, options: ProgrammeOptions, report: bool = True
+                ) -> tuple[LoadedTrial, TrialResult]:
+    """Read, process and analyse one bag; write its results into <bag>/analysis/."""
+    loaded = load_trial_bag(path)
+    result = analyze_trial(loaded.record, options)
+    folder = (path if path.is_dir() else path.parent) / OUTPUT_DIR
+    write_trial_outputs(result, loaded, folder, report=report)
+    return loaded, result
+
+
+def find_trial_bags(folder: Path) -> list[Path]:
+    """Bag directories (holding metadata.yaml) directly in ``folder``, sorted by name."""
+    if not folder.is_dir():
+        raise BagError(f"{folder}: not a folder of trial bags")
+    bags = sorted(p for p in folder.iterdir() if (p / "metadata.yaml").is_file())
+    if not bags:
+        raise BagError(f"{folder}: no trial bags (sub-folders with metadata.yaml) found")
+    return bags
+
+
+def _run_bags(bags: list[Path], options: ProgrammeOptions, report: bool, quiet: bool,
+              stop_on_error: bool):
+    progress = Progress("analyze", len(bags), enabled=len(bags) > 1)
+    done, failures = [], []
+    for i, bag in enumerate(bags):
+        try:
+            loaded, result = analyze_bag(bag, options, report)
+        except INPUT_ERRORS as exc:
+            if stop_on_error:
+                raise
+            failures.append(f"{bag}: {exc}")
+            print(f"hsi analyze: skipped {bag}: {exc}", file=sys.stderr)
+            continue
+        finally:
+            progress.update(i + 1)
+        done.append((loaded, result))
+        for line in loaded.warnings:
+            print(f"hsi analyze: {bag.name}: warning: {line}", file=sys.stderr)
+        if not quiet:
+            print(result_table(result))
+    progress.finish(len(bags))
+    return done, failures
+
+
+def campaign(folder: Path, output: Path, options: ProgrammeOptions, report: bool,
+             calibrate: bool, quiet: bool) -> tuple[int, list[str]]:
+    """Analyse every trial bag of ``folder``; campaign tables/calibration into ``output``."""
+    from .calibration import (calibrate_msmd, calibration_trial_from_record,
+                              optimal_subject_damping, validation_table)
+    from .campaign import validation_table_rows, write_campaign, write_json
+
+    done, failures = _run_bags(find_trial_bags(folder), options, report, quiet, False)
+    if not done:
+        raise BagError(f"{folder}: none of the trial bags could be analysed")
+    results = [r for _, r in done]
+    cal, extra = None, []
+    if calibrate:
+        trials = [calibration_trial_from_record(lt.record, r.r_m, r.bridge_frequency_hz,
+                                                r.bridge_damping_ratio, options)
+                  for lt, r in done]
+        try:
+            cal = calibrate_msmd(trials)
+            law = optimal_subject_damping(trials, beta=cal.beta_opt)
+            extra.append(validation_table_rows(validation_table(trials, law, cal.beta_opt)))
+            write_json({"calibration": cal.to_dict(), "damping_law": law.to_dict()},
+                       output / "calibration.json")
+        except AnalysisError as exc:
+            print(f"hsi analyze: calibration skipped: {exc}", file=sys.stderr)
+    if report:
+        from .report import write_campaign_report
+        write_campaign_report(results, output, cal, extra)
+    else:
+        write_campaign(results, output)
+    for table in extra:
+        from .campaign import write_csv
+        write_csv(table, output / f"{table.name}.csv")
+    if not quiet and cal is not None:
+        print(f"MSMD calibration: beta = {cal.beta_opt:.3f}, xi_p = {cal.damping_ratio_opt:.3f}"
+              f" (sum E_i^2 = {cal.objective_opt:.2e}) over {len(cal.subject_ids)} subject(s)")
+    print(f"campaign: {len(results)} trial(s) analysed, {len(failures)} skipped -> {output}")
+    return len(results), failures
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        options = options_from_args(args)
+        if args.campaign is not None:
+            output = args.output or args.campaign / OUTPUT_DIR
+            _, failures = campaign(args.campaign, output, options, not args.no_report,
+                                   not args.no_calibration, args.quiet)
+            return 2 if failures else 0
+        if not args.bags:
+            print("hsi analyze: give one or more trial bags, or --campaign DIR", file=sys.stderr)
+            return 2
+        _run_bags(args.bags, options, not args.no_report, args.quiet, True)
+    except INPUT_ERRORS as exc:
+        print(f"hsi analyze: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
