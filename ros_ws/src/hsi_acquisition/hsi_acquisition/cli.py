@@ -136,6 +136,8 @@ def _guard(command: str, call) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # output piped into `head` and closed: not an error
+        return 0
 
 
 if __name__ == "__main__":

@@ -178,6 +178,10 @@ class Processor:
         )
         return ProcessedBlock(walker, grf, steps, pacing, plate_steps, warnings)
 
+    def recent_step(self, heel_strike: int) -> Footstep | None:
+        """The recently detected insole step with this heel-strike index (for plate-step joins)."""
+        return next((s for s in self._recent_steps if s.heel_strike == heel_strike), None)
+
     # -- stages ----------------------------------------------------------------------------
     def _walker(self, cells: np.ndarray, a_mid: np.ndarray, first_index: int, warnings: list[str]):
         cfg = self.config
