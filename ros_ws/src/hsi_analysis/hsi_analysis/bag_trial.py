@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from hsi_acquisition.messages import EVENT_NAMES, insole_block_frames, sample_block_array
-from hsi_acquisition.processing import (MONASH_FILTER, WARWICK_FILTER, PlateGeometry,
-                                        ProcessingConfig, TrialProcessing, default_layout, process_trial)
+from hsi_acquisition.processing import ProcessingConfig, TrialProcessing, process_trial
 from hsi_acquisition.processing.errors import ProcessingError
+from hsi_acquisition.processing.for_bridge import processing_config
 from hsi_acquisition.topics import (RAW_DAQ_DEVICES, RAW_PREFIX, TRIAL_EVENTS, TRIAL_INFO,
                                     raw_device_topic)
-from hsi_model import bridge_preset
+from hsi_model.errors import PresetError
 
 from .errors import AnalysisInputError, TrialRecordError
 from .trial_record import Footstep, TrialRecord
@@ -167,22 +167,15 @@ class LoadedTrial:
     warnings: list[str]
 
 
-def processing_config(meta: TrialMeta, where: str) -> ProcessingConfig:
-    """Processing parameters of a trial from its bridge preset and subject (SPEC 4)."""
+def trial_processing_config(meta: TrialMeta, where: str) -> ProcessingConfig:
+    """Processing parameters of a trial: the same preset-based set the processing node uses
+    (``processing.for_bridge``), with the trial's subject and insole calibration."""
+    overrides = {} if meta.insole_raw_per_n is None else {"insole_raw_per_n": meta.insole_raw_per_n}
     try:
-        preset = bridge_preset(meta.bridge_preset)
-    except Exception as exc:  # noqa: BLE001 - the preset library raises its own kinds
-        raise TrialInputError(f"{where}: bridge_preset {meta.bridge_preset!r} unknown ({exc}); "
-                              "use 'monash' or 'warwick'") from None
-    filt = WARWICK_FILTER if preset.name == "warwick" else MONASH_FILTER
-    plate = PlateGeometry(covering_thickness_m=float(preset.covering_thickness_m or 0.0),
-                          moving_mass_kg=float(preset.force_plate_moving_mass_kg or 0.0))
-    return ProcessingConfig(layout=default_layout(preset.span_m, preset.width_m),
-                            inertial_mass_kg=float(preset.inertial_mass_kg or 0.0),
-                            fs_hz=meta.fs_hz, bridge_frequency_hz=preset.frequencies_hz[0],
-                            acceleration_filter=filt, plate=plate,
-                            subject_mass_kg=meta.subject_mass_kg,
-                            insole_raw_per_n=meta.insole_raw_per_n)
+        return processing_config(meta.bridge_preset, meta.subject_mass_kg, meta.fs_hz, **overrides)
+    except (PresetError, ProcessingError) as exc:
+        raise TrialInputError(f"{where}: TrialInfo.bridge_preset {meta.bridge_preset!r}: {exc}") \
+            from None
 
 
 def _check_meta(meta: TrialMeta | None, where: str) -> TrialMeta:
@@ -249,7 +242,7 @@ def trial_from_buffer(buffer: TrialBuffer) -> LoadedTrial:
                                       "empty; the analysis needs it")
             continue
         blocks[device] = array
-    config = processing_config(meta, where)
+    config = trial_processing_config(meta, where)
     if buffer.channels("load_cells") != config.layout.names:
         raise TrialInputError(f"{where}: {raw_device_topic('load_cells')} channels "
                               f"{buffer.channels('load_cells')} differ from the layout "
@@ -331,5 +324,5 @@ def load_trial_bag(path: Path) -> LoadedTrial:
 
 
 __all__ = ["INSOLES", "LoadedTrial", "RAW_TOPICS", "TrialBuffer", "TrialInputError",
-           "TrialMeta", "add_message", "load_trial_bag", "processing_config", "read_trial_bag",
+           "TrialMeta", "add_message", "load_trial_bag", "read_trial_bag", "trial_processing_config",
            "trial_from_buffer"]
