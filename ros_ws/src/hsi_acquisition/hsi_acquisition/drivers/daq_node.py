@@ -1,0 +1,163 @@
+"""DAQ stream driver node: the lab's acquisition software → ``/hsi/raw/{device}`` SampleBlocks.
+
+Thin: sockets are ``transport.StreamReceiver``, decoding/gaps/channel mapping/blocking are
+``daq_stream.DaqStreamCore``; this node only turns the core's items into messages.
+It also acts as the trigger part of the trial manager: TrialInfo (latched, from the
+parameters) and TrialEvents START / ON_BRIDGE / OFF_BRIDGE / END on the data clock.
+
+Parameters (``config/daq_driver.yaml``): channel_map_file, protocol (tcp|udp), host, port,
+framing (binary|csv), block_size, trial_id, reconnect_period_s, settle_s, and the TrialInfo
+fields subject_id, subject_mass_kg, target_pacing_hz, bridge_preset, notes.
+"""
+from __future__ import annotations
+
+import threading
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from hsi_msgs.msg import SampleBlock, TrialEvent, TrialInfo
+
+from .. import messages as m
+from ..ros.qos import block_qos, latched_qos
+from ..topics import DIAGNOSTICS, TRIAL_EVENTS, TRIAL_INFO, raw_device_topic
+from .channel_map import load_channel_map
+from .daq_stream import DaqStreamCore, DeviceBlock, StreamIssue, TrialEventOut, TrialStarted
+from .errors import DriverError
+from .transport import DEFAULT_HOST, DEFAULT_PORT, Endpoint, StreamReceiver
+
+PARAMS = {"channel_map_file": "", "protocol": "tcp", "host": DEFAULT_HOST, "port": DEFAULT_PORT,
+          "framing": "binary", "block_size": 10, "trial_id": "daq_trial",
+          "reconnect_period_s": 0.5, "settle_s": 0.3, "subject_id": "", "subject_mass_kg": 0.0,
+          "target_pacing_hz": 0.0, "bridge_preset": "custom", "notes": ""}
+# Issues of these kinds can repeat every frame; publish at most one per this period.
+THROTTLED = {"mismatch": 1.0, "decode": 1.0}
+
+
+class DaqDriverNode(Node):
+    def __init__(self) -> None:
+        super().__init__("daq_driver")
+        for name, default in PARAMS.items():
+            self.declare_parameter(name, default)
+        p = {name: self.get_parameter(name).value for name in PARAMS}
+        self.params = p
+        if not p["channel_map_file"]:
+            raise DriverError("parameter channel_map_file is empty: give the YAML channel map "
+                              "(e.g. config/channel_map_monash.yaml)")
+        self.core = DaqStreamCore(load_channel_map(p["channel_map_file"]), p["framing"],
+                                  int(p["block_size"]), p["trial_id"])
+        self.pubs = {d.device: self.create_publisher(SampleBlock, raw_device_topic(d.device),
+                                                     block_qos())
+                     for d in self.core.map.devices}
+        self.events = self.create_publisher(TrialEvent, TRIAL_EVENTS, block_qos(100))
+        self.info = self.create_publisher(TrialInfo, TRIAL_INFO, latched_qos())
+        self.diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 100)
+        self._last_issue: dict[str, float] = {}
+        self._lock = threading.Lock()
+        self.receiver = StreamReceiver(Endpoint(p["protocol"], p["host"], int(p["port"])),
+                                       self._on_data, self._on_connect, self._on_disconnect,
+                                       float(p["reconnect_period_s"]))
+        self._thread = threading.Thread(target=self._receive, daemon=True)
+        self._thread.start()
+        self.get_logger().info(f"DAQ driver: {p['protocol']}://{p['host']}:{p['port']} "
+                               f"({p['framing']} framing), map {p['channel_map_file']}")
+
+    # -- receiver thread -------------------------------------------------------------------------
+    def _receive(self) -> None:
+        try:
+            self.receiver.run()
+        except OSError as exc:
+            self._issue(StreamIssue("connection", f"cannot open the DAQ socket: {exc}; check "
+                                    f"parameters host/port/protocol"))
+
+    def _on_connect(self, peer: str) -> None:
+        self.get_logger().info(f"connected to DAQ sender {peer}")
+
+    def _on_disconnect(self, reason: str) -> None:
+        with self._lock:
+            self._publish(self.core.on_disconnect(reason))
+
+    def _on_data(self, data: bytes) -> None:
+        with self._lock:
+            self._publish(self.core.feed(data))
+
+    # -- translation --------------------------------------------------------------------------------
+    def _publish(self, items) -> None:
+        fs = self.core.map.sample_rate_hz
+        for it in items:
+            if isinstance(it, DeviceBlock):
+                self.pubs[it.device].publish(m.fill_message(SampleBlock(), m.sample_block_fields(
+                    it.device, it.channels, it.units, it.data, it.first_index, it.fs_hz, it.trial_id)))
+            elif isinstance(it, TrialEventOut):
+                self.events.publish(m.fill_message(TrialEvent(), m.trial_event_fields(
+                    it.trial_id, it.kind, it.index, fs, it.detail)))
+                self.get_logger().info(f"trial {it.trial_id}: {it.kind} at sample {it.index}")
+                if it.kind == "start":
+                    time.sleep(float(self.params["settle_s"]))  # recorder opens the bag first
+            elif isinstance(it, TrialStarted):
+                self.info.publish(m.fill_message(TrialInfo(), self._info_fields(it)))
+            elif isinstance(it, StreamIssue):
+                self._issue(it)
+
+    def _info_fields(self, started: TrialStarted) -> dict:
+        p = self.params
+        return {"header": {"stamp": m.data_stamp(0, started.fs_hz), "frame_id": "trial"},
+                "trial_id": started.trial_id, "subject_id": p["subject_id"],
+                "subject_mass_kg": float(p["subject_mass_kg"]),
+                "target_pacing_hz": float(p["target_pacing_hz"]), "surfaces": ["BS", "RS"],
+                "bridge_preset": p["bridge_preset"], "sample_rate_hz": float(started.fs_hz),
+                "insole_left_raw_per_n": 0.0, "insole_right_raw_per_n": 0.0,
+                "source": "daq", "seed": 0, "notes": p["notes"]}
+
+    def _issue(self, issue: StreamIssue) -> None:
+        now = time.monotonic()
+        period = THROTTLED.get(issue.kind, 0.0)
+        if period and now - self._last_issue.get(issue.kind, -1e9) < period:
+            return
+        self._last_issue[issue.kind] = now
+        hint = {"gap": "check the DAQ sender and the network", "overlap": "check the DAQ "
+                "sender's sample counter", "mismatch": "check channel_map_file against the DAQ "
+                "configuration", "decode": "check framing (binary|csv) and the sender version"}
+        text = f"DAQ stream {issue.kind}: {issue.message}"
+        if issue.kind in hint:
+            text += f" ({hint[issue.kind]})"
+        level = DiagnosticStatus.OK if issue.kind == "connection" else DiagnosticStatus.WARN
+        (self.get_logger().info if level == DiagnosticStatus.OK else self.get_logger().warning)(text)
+        s = self.core.stats
+        values = [KeyValue(key=k, value=str(v)) for k, v in (
+            ("kind", issue.kind), ("trial_id", issue.trial_id), ("first_index", issue.first_index),
+            ("n_samples", issue.n_samples), ("missing_samples_total", s.missing_samples),
+            ("dropped_samples_total", s.dropped_samples), ("gaps_total", s.gaps))]
+        status = DiagnosticStatus(level=level, name="daq_driver", message=text,
+                                  hardware_id=f"{self.params['protocol']}:{self.params['port']}",
+                                  values=values)
+        self.diag.publish(DiagnosticArray(status=[status]))
+
+    def shutdown(self) -> None:
+        self.receiver.stop.set()
+        self._thread.join(timeout=2.0)
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = DaqDriverNode()
+    except (DriverError, ValueError) as exc:
+        print(f"daq_driver: {exc}", flush=True)
+        rclpy.shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.shutdown()
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0

@@ -1,0 +1,94 @@
+"""Sockets of the DAQ stream (no rclpy): a TCP client that reconnects after the sender
+restarts, or a bound UDP port. Loopback (127.0.0.1) by default: DAQ traffic, like DDS,
+stays on this machine unless the lab configures its DAQ host explicitly."""
+from __future__ import annotations
+
+import socket
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 5760
+
+
+@dataclass(frozen=True)
+class Endpoint:
+    """protocol "tcp" (the driver connects to the DAQ software's server) or "udp" (the
+    driver binds ``host:port`` and the DAQ software sends datagrams to it)."""
+
+    protocol: str = "tcp"
+    host: str = DEFAULT_HOST
+    port: int = DEFAULT_PORT
+
+    def __post_init__(self) -> None:
+        if self.protocol not in ("tcp", "udp"):
+            raise ValueError(f"protocol must be 'tcp' or 'udp', got {self.protocol!r}")
+        if not 0 < int(self.port) < 65536:
+            raise ValueError(f"port must be 1..65535, got {self.port!r}")
+
+
+class StreamReceiver:
+    """Blocking receive loop; run it in a thread and set ``stop`` to end it.
+
+    Callbacks: ``on_data(bytes)``, ``on_connect(peer: str)``, ``on_disconnect(reason: str)``.
+    """
+
+    def __init__(self, endpoint: Endpoint, on_data: Callable[[bytes], None],
+                 on_connect: Callable[[str], None], on_disconnect: Callable[[str], None],
+                 reconnect_period_s: float = 0.5, poll_s: float = 0.2) -> None:
+        self.endpoint = endpoint
+        self._on_data, self._on_connect, self._on_disconnect = on_data, on_connect, on_disconnect
+        self.reconnect_period_s, self.poll_s = reconnect_period_s, poll_s
+        self.stop = threading.Event()
+        self.connected = threading.Event()
+
+    def run(self) -> None:
+        if self.endpoint.protocol == "udp":
+            self._run_udp()
+        else:
+            self._run_tcp()
+
+    def _run_tcp(self) -> None:
+        ep = self.endpoint
+        while not self.stop.is_set():
+            try:
+                sock = socket.create_connection((ep.host, ep.port), timeout=self.poll_s)
+            except OSError:
+                self.stop.wait(self.reconnect_period_s)  # sender not up (yet / again)
+                continue
+            with sock:
+                sock.settimeout(self.poll_s)
+                self.connected.set()
+                self._on_connect(f"tcp://{ep.host}:{ep.port}")
+                reason = self._pump_tcp(sock)
+                self.connected.clear()
+                self._on_disconnect(reason)
+
+    def _pump_tcp(self, sock: socket.socket) -> str:
+        while not self.stop.is_set():
+            try:
+                data = sock.recv(1 << 16)
+            except TimeoutError:
+                continue
+            except OSError as exc:
+                return f"connection error: {exc}"
+            if not data:
+                return "sender closed the connection"
+            self._on_data(data)
+        return "driver stopping"
+
+    def _run_udp(self) -> None:
+        ep = self.endpoint
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 22)
+            sock.bind((ep.host, ep.port))
+            sock.settimeout(self.poll_s)
+            self.connected.set()
+            self._on_connect(f"udp://{ep.host}:{ep.port}")
+            while not self.stop.is_set():
+                try:
+                    data, _ = sock.recvfrom(1 << 16)
+                except TimeoutError:
+                    continue
+                self._on_data(data)
