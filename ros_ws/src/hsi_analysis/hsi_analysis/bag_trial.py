@@ -130,6 +130,11 @@ class TrialBuffer:
                 out[first:stop] = data[:stop - first]
         return out
 
+    def incomplete(self, n: int) -> list[str]:
+        """Devices that the analysis needs or that sent data, not yet covering [0, n)."""
+        wanted = set(REQUIRED_DEVICES) | set(INSOLES) | set(self._blocks)
+        return sorted(d for d in wanted if self.covered(d, n) < n)
+
     def covered(self, device: str, n: int) -> int:
         """Samples of [0, n) that at least one block of ``device`` covered."""
         mask = np.zeros(n, bool)

@@ -1,0 +1,10 @@
+# Analysis node (hsi_analysis.analysis_node): runs the offline programme at each trial's END.
+# Usage: analysis_node --ros-args --params-file config/analysis.yaml
+analysis:
+  ros__parameters:
+    bag_dir: "bags"                  # recorder's folder: results into bags/<trial_id>/analysis/
+    results_dir: "analysis_results"  # used when the trial's bag is not found there
+    force_model: "continuous"        # or "discrete" (insole footfalls, thesis eq 6.17)
+    amplitude_dependent: true        # cycle-by-cycle xi(a), f(a) from the free decay (6.5.1)
+    write_report: true               # PNG + HTML besides JSON/CSV
+    end_timeout_s: 5.0               # wait for blocks still in flight after the END event, s

@@ -1,0 +1,163 @@
+"""Analysis node: buffers the running trial's raw topics; at its END runs the offline
+programme (same core as ``hsi analyze``) and publishes the results.
+
+Thin: messages go into ``bag_trial.TrialBuffer`` by sample index (data time); at the END
+event ``bag_trial.trial_from_buffer`` + ``hsi_programme.analyze_trial`` do the work and
+``trial_outputs`` gives the message fields and files. Publishes ``DlfResult`` (one per
+surface/instrument) on /hsi/analysis/dlf and ``HsiMetrics`` on /hsi/analysis/hsi, writes
+the results beside the trial's bag.
+
+Parameters (ROS 2 YAML, ``config/analysis.yaml``):
+  bag_dir (str, "")            folder of the recorder's trial bags; results go into
+                               <bag_dir>/<trial_id>/analysis/ when that bag exists
+  results_dir (str, "analysis_results")  fallback: <results_dir>/<trial_id>/
+  force_model (str, "continuous")        or "discrete" (insole footfalls, thesis eq 6.17)
+  amplitude_dependent (bool, true)       cycle-by-cycle ξ(a), f(a) (thesis 6.5.1)
+  write_report (bool, true)              PNG + HTML besides JSON/CSV
+  end_timeout_s (float, 5.0)   after END, wait at most this long (wall time) for blocks
+                               still in flight on other topics before analysing
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from hsi_acquisition.messages import fill_message
+from hsi_acquisition.ros.qos import block_qos, latched_qos
+from hsi_acquisition.topics import (ANALYSIS_DLF, ANALYSIS_HSI, DIAGNOSTICS, TRIAL_EVENTS,
+                                    TRIAL_INFO)
+from hsi_msgs.msg import (DlfResult, HsiMetrics, InsoleFrameBlock, SampleBlock, TrialEvent,
+                          TrialInfo)
+
+from .bag_trial import RAW_TOPICS, TrialBuffer, TrialMeta, add_message, trial_from_buffer
+from .hsi_programme import ProgrammeOptions, analyze_trial
+from .trial_outputs import dlf_result_fields, hsi_metrics_fields, write_trial_outputs
+
+
+class AnalysisNode(Node):
+    def __init__(self) -> None:
+        super().__init__("analysis")
+        self.declare_parameter("bag_dir", "")
+        self.declare_parameter("results_dir", "analysis_results")
+        self.declare_parameter("force_model", "continuous")
+        self.declare_parameter("amplitude_dependent", True)
+        self.declare_parameter("write_report", True)
+        self.declare_parameter("end_timeout_s", 5.0)
+        self.options = ProgrammeOptions(
+            force_model=str(self.get_parameter("force_model").value),
+            amplitude_dependent=bool(self.get_parameter("amplitude_dependent").value))
+        self.buffer: TrialBuffer | None = None
+        self.meta: TrialMeta | None = None
+        self._end_wall: float | None = None
+        self.pub_dlf = self.create_publisher(DlfResult, ANALYSIS_DLF, latched_qos(20))
+        self.pub_hsi = self.create_publisher(HsiMetrics, ANALYSIS_HSI, latched_qos(10))
+        self.pub_diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 50)
+        for topic in RAW_TOPICS:
+            msg_type = InsoleFrameBlock if "insole" in topic else SampleBlock
+            self.create_subscription(msg_type, topic,
+                                     lambda msg, t=topic: self._on_message(t, msg), block_qos())
+        self.create_subscription(TrialInfo, TRIAL_INFO, self._on_info, latched_qos())
+        self.create_subscription(TrialEvent, TRIAL_EVENTS, self._on_event, block_qos())
+        self.create_timer(0.2, self._maybe_analyse)
+
+    # -- trial bookkeeping ----------------------------------------------------------------
+    def _on_info(self, msg: TrialInfo) -> None:
+        try:
+            self.meta = TrialMeta.from_msg(msg)
+        except (TypeError, ValueError) as exc:
+            self._warn(f"{TRIAL_INFO}: unreadable trial info ({exc}); check the trial manager")
+            return
+        if self.buffer is not None and self.buffer.meta is None:
+            self.buffer.meta = self.meta
+
+    def _on_event(self, msg: TrialEvent) -> None:
+        if msg.event == TrialEvent.START:
+            self.buffer = TrialBuffer(where=f"trial {msg.trial_id or '?'} (live topics)")
+            if self.meta is not None and self.meta.trial_id in ("", msg.trial_id):
+                self.buffer.meta = self.meta
+            self._end_wall = None
+        elif self.buffer is None:
+            self._warn(f"{TRIAL_EVENTS}: event {msg.event} before any START; ignored until the "
+                       "next trial starts")
+            return
+        self._on_message(TRIAL_EVENTS, msg)
+        if msg.event == TrialEvent.END:
+            self._end_wall = time.monotonic()
+
+    def _on_message(self, topic: str, msg) -> None:
+        if self.buffer is None:
+            return  # between trials: nothing to analyse
+        try:
+            add_message(self.buffer, topic, msg)
+        except Exception as exc:  # noqa: BLE001 - one bad message must not stop the node
+            self._warn(f"{topic}: message at first_index {getattr(msg, 'first_index', '?')} "
+                       f"dropped ({exc}); check the publisher's block layout")
+
+    def _maybe_analyse(self) -> None:
+        buffer = self.buffer
+        if buffer is None or self._end_wall is None:
+            return
+        end = buffer.events.get("end", 0)
+        waited = time.monotonic() - self._end_wall
+        if buffer.incomplete(end) and waited < float(self.get_parameter("end_timeout_s").value):
+            return  # blocks of other topics may still be in flight
+        self.buffer, self._end_wall = None, None
+        self._analyse(buffer)
+
+    # -- the analysis ----------------------------------------------------------------------
+    def _analyse(self, buffer: TrialBuffer) -> None:
+        if buffer.meta is None and self.meta is not None:
+            buffer.meta = self.meta
+        try:
+            loaded = trial_from_buffer(buffer)
+            result = analyze_trial(loaded.record, self.options)
+        except Exception as exc:  # noqa: BLE001 - a bad trial is reported, the node goes on
+            self._warn(f"analysis of {buffer.where} failed: {exc}")
+            return
+        for text in loaded.warnings:
+            self._warn(text)
+        end = int(loaded.events.get("end", loaded.record.n_samples))
+        fs = loaded.record.fs_hz
+        self.pub_hsi.publish(fill_message(HsiMetrics(), hsi_metrics_fields(result, end, fs)))
+        for fields in dlf_result_fields(result, end, fs):
+            self.pub_dlf.publish(fill_message(DlfResult(), fields))
+        folder = self._output_folder(result.trial_id)
+        try:
+            write_trial_outputs(result, loaded, folder,
+                                report=bool(self.get_parameter("write_report").value))
+        except Exception as exc:  # noqa: BLE001
+            self._warn(f"results of {result.trial_id} not written to {folder}: {exc}")
+            return
+        self.get_logger().info(f"trial {result.trial_id} analysed: R_M={result.r_m:.3f} "
+                               f"R_BS={result.r_bs:.3f} R_RS={result.r_rs:.3f} m/s^2, "
+                               f"Delta_HSI={result.delta_hsi:+.3f}; results in {folder}")
+
+    def _output_folder(self, trial_id: str) -> Path:
+        bag_dir = str(self.get_parameter("bag_dir").value)
+        if bag_dir and (Path(bag_dir) / trial_id).is_dir():
+            return Path(bag_dir) / trial_id / "analysis"
+        return Path(str(self.get_parameter("results_dir").value)) / trial_id
+
+    def _warn(self, text: str) -> None:
+        self.get_logger().warning(text)
+        status = DiagnosticStatus(level=DiagnosticStatus.WARN, name="analysis", message=text)
+        self.pub_diag.publish(DiagnosticArray(status=[status]))
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = AnalysisNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
