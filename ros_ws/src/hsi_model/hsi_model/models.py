@@ -20,7 +20,8 @@ def make_model(kind: str, bridge, output_points_m, fs_hz: float,
     "EMF" (moving force on the bridge with mode damping raised to ξ_eq).
     bridge: ModalBridge or FEBridge. pedestrians: one PedestrianParams per walker column
     (required for MM/MSMD/EMF; MF takes n_walkers=… or len(pedestrians), default 1).
-    Options: method="exact"|"newmark"; name=...; MM: coriolis=True, walker_speed_m_s;
+    Options: method="exact"|"newmark"; name=...; solver="auto"|"general"|"closed_loop"|
+    "bridge_dof" (equivalent implicit solvers, see implicit_stepping); MM: coriolis=True, walker_speed_m_s;
     EMF: equivalent_damping (float or per-mode array) or pacing_hz (+ harmonic=1,
     mode=1, position_m) to compute ξ_eq from the first pedestrian.
     """
@@ -28,6 +29,7 @@ def make_model(kind: str, bridge, output_points_m, fs_hz: float,
     method = opts.pop("method", "exact")
     name = opts.pop("name", k)
     speed = opts.pop("walker_speed_m_s", None)
+    solver = opts.pop("solver", "auto")
     if k not in MODEL_KINDS:
         raise ConfigurationError(f"model kind {kind!r} is unknown; choose one of {MODEL_KINDS}")
     if k in ("MM", "MSMD", "EMF") and not pedestrians:
@@ -46,7 +48,7 @@ def make_model(kind: str, bridge, output_points_m, fs_hz: float,
         raise ConfigurationError(f"unknown option(s) for {k}: {sorted(opts)}")
     return CoupledBridgeModel(name=name, bridge=bridge, coupling=coupling,
                               output_points_m=output_points_m, fs_hz=fs_hz, method=method,
-                              walker_speed_m_s=speed)
+                              walker_speed_m_s=speed, solver=solver)
 
 
 def _emf_bridge(bridge, pedestrians, opts):

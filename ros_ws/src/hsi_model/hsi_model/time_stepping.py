@@ -120,7 +120,8 @@ class DiagonalRecursion:
             uc = u[s:s + self.CHUNK]
             m = uc.shape[0]
             # w_{j+1} = λ^{j+1} w0 + Σ_{i<=j} λ^{j−i} u_i
-            forced = np.einsum("nji,in->jn", self._toeplitz[:, :m, :m], uc)
+            # Batched matmul over coordinates (much faster than einsum for these sizes).
+            forced = (self._toeplitz[:, :m, :m] @ uc.T[:, :, None])[..., 0].T
             out[s:s + m] = self._pow[1:m + 1] * w0 + forced
             w0 = out[s + m - 1]
         return (out @ self._v.T).real

@@ -68,6 +68,10 @@ class MovingForce:
     def n_interaction(self) -> int:
         return 0
 
+    @property
+    def uses_speed(self) -> bool:
+        return False
+
     def base_matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         b = self.bridge
         return b.mass_matrix(), b.damping_matrix(), b.stiffness_matrix()
@@ -110,6 +114,10 @@ class MovingMass:
     @property
     def n_interaction(self) -> int:
         return self.n_walkers
+
+    @property
+    def uses_speed(self) -> bool:
+        return self.coriolis
 
     def base_matrices(self):
         b = self.bridge
@@ -172,6 +180,15 @@ class MovingSpringMassDamper:
     @property
     def n_interaction(self) -> int:
         return self.n_walkers
+
+    @property
+    def uses_speed(self) -> bool:
+        return False
+
+    @property
+    def body_parameters(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(m_i kg, k_i N/m, c_i N·s/m) of each walker's body (for the bridge-DOF stepper)."""
+        return self._m.copy(), self._k.copy(), self._c.copy()
 
     def base_matrices(self):
         b, nw = self.bridge, self.n_walkers

@@ -1,0 +1,45 @@
+"""The fast implicit solvers equal the reference per-sample solve (same discrete equations)."""
+import numpy as np
+import pytest
+
+from helpers import WALKER, crossing, fe_example, modal_example
+from hsi_model import WalkerBlock, make_model
+from hsi_model.crowds import deterministic_crowd
+
+FS = 200.0
+
+
+def _stream(model, g, x, block=17):
+    outs = [model.step(WalkerBlock(s, FS, g[s:s + block], x[s:s + block])) for s in range(0, g.shape[0], block)]
+    return (np.vstack([o.acceleration_m_s2 for o in outs]), np.vstack([o.displacement_m for o in outs]),
+            np.vstack([o.contact_force_n for o in outs]))
+
+
+def _assert_same(fast, ref):
+    for a, b in zip(fast, ref):
+        scale = np.max(np.abs(b))
+        assert scale > 0
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * scale)
+
+
+@pytest.mark.parametrize("kind", ["MSMD", "MM"])
+def test_closed_loop_equals_general_single_walker(kind):
+    _, g, x = crossing(FS, 1.1)
+    bridge = modal_example(6)
+    ref = _stream(make_model(kind, bridge, [25.0], FS, [WALKER], solver="general"), g, x)
+    fast_model = make_model(kind, bridge, [25.0], FS, [WALKER])
+    assert fast_model.solver == "closed_loop"
+    _assert_same(_stream(fast_model, g, x), ref)
+
+
+def test_bridge_dof_msmd_equals_general_crowd_on_fe_bridge():
+    crowd = deterministic_crowd(12, WALKER, 1.25)
+    t = np.arange(5.0, 25.0, 1 / FS)
+    g, x = crowd.forces(t), crowd.positions(t, 50.0)
+    assert np.sum(np.isfinite(x[-1])) > 3          # several walkers on the deck at once
+    fe = fe_example(8)
+    ref = _stream(make_model("MSMD", fe, [12.5, 25.0], FS, crowd.pedestrians, solver="general"), g, x)
+    fast_model = make_model("MSMD", fe, [12.5, 25.0], FS, crowd.pedestrians, solver="bridge_dof")
+    _assert_same(_stream(fast_model, g, x), ref)
+    auto = make_model("MSMD", fe, [12.5, 25.0], FS, crowd.pedestrians)
+    assert auto.solver == "bridge_dof"
