@@ -12,6 +12,13 @@ Driving force per model (``force`` of a ModelSpec):
   bridge, so this is the default driving force of MSMD and EMF. The walking phase is
   accumulated sample by sample so that a change of pacing does not make the force jump.
 
+Sign (docs/CONTRACTS.md): hsi_model's models use displacement positive DOWN (the load
+direction); everything ModelBank returns is positive UP, the accelerometers' sign, so
+predictions and measurements compare sample by sample.
+
+Pacing: NaN pacing samples hold the last known pacing; before any is known the trial's
+target pacing (``target_pacing_hz``) is used, and without that only the weight acts.
+
 Gaps (a jump forward in first_index): the bridge is propagated in free vibration, with no
 walker on it, over the missing samples (up to max_gap_s; longer gaps, or a jump backwards,
 reset every model to rest). NaN force or position means the walker is off the bridge.
@@ -23,7 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import ConfigurationError, require_positive
-from .forces import GRAVITY_M_S2, fourier_force_from_phase
+from .forces import DLF_SETS, GRAVITY_M_S2, fourier_force_from_phase
 from .interface import WalkerBlock
 from .models import make_model
 from .pedestrians import calibrated_msmd, resonant_harmonic
@@ -45,8 +52,15 @@ class ModelSpec:
     def __post_init__(self) -> None:
         if self.force not in FORCE_SOURCES:
             raise ConfigurationError(f"ModelSpec {self.name!r}: force must be one of {FORCE_SOURCES}, got {self.force!r}")
+        if self.dlf_set.lower() not in DLF_SETS:
+            raise ConfigurationError(f"ModelSpec {self.name!r}: dlf_set must be one of {sorted(DLF_SETS)}, got {self.dlf_set!r}")
         if self.kind.upper() not in ("MF", "MSMD", "EMF", "MM"):
             raise ConfigurationError(f"ModelSpec {self.name!r}: kind must be MF, MM, MSMD or EMF, got {self.kind!r}")
+
+    @property
+    def force_source(self) -> str:
+        """Label of the driving force for ModelPrediction.force_source."""
+        return "measured_bs" if self.force == "measured" else f"code:{self.dlf_set}"
 
 
 DEFAULT_MODELS = (
@@ -61,7 +75,8 @@ DEFAULT_MODELS = (
 class ModelBankConfig:
     """preset: a preset name or BridgePreset; accelerometer_x_m: default the preset's;
     subject_mass_kg: walker mass; n_modes: modes of the modal bridge; max_gap_s: longest
-    gap bridged by free vibration; method: "exact" or "newmark"."""
+    gap bridged by free vibration; method: "exact" or "newmark"; target_pacing_hz: pacing
+    used by the code forces until a measured pacing is known (None = weight only)."""
 
     preset: str | BridgePreset
     subject_mass_kg: float
@@ -70,6 +85,15 @@ class ModelBankConfig:
     n_modes: int = 3
     max_gap_s: float = 10.0
     method: str = "exact"
+    target_pacing_hz: float | None = None
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """One model's response at the accelerometer over a block, positive UP (SI)."""
+
+    acceleration_m_s2: np.ndarray
+    displacement_m: np.ndarray
 
 
 @dataclass
@@ -98,11 +122,13 @@ class ModelBank:
             raise ConfigurationError(f"model names must be unique, got {names}")
         self.bridge = self.preset.modal_bridge(n_modes=int(c.n_modes))
         self.pedestrian = calibrated_msmd(self.mass_kg, float(self.bridge.frequencies_hz[0]))
+        target = c.target_pacing_hz
+        self._target_pacing = float(target) if target is not None and np.isfinite(target) and target > 0 else np.nan
         self._fs: float | None = None
         self._models: dict = {}
         self._next: int | None = None
         self._phase = 0.0
-        self._last_pacing = np.nan
+        self._last_pacing = self._target_pacing
         self._trackers: dict = {}
 
     @property
@@ -112,13 +138,24 @@ class ModelBank:
     def reset(self) -> None:
         for m in self._models.values():
             m.reset()
-        self._next, self._phase, self._last_pacing = None, 0.0, np.nan
+        self._next, self._phase, self._last_pacing = None, 0.0, self._target_pacing
         self.tracking.clear()
         self._trackers.clear()
 
+    @property
+    def next_index(self) -> int | None:
+        """Sample index the next contiguous block starts at (None before the first)."""
+        return self._next
+
     def step(self, first_index: int, fs_hz: float, force_n: np.ndarray, walker_x_m: np.ndarray,
              pacing_hz: float | np.ndarray) -> dict[str, np.ndarray]:
-        """Predicted acceleration (m/s²) at the accelerometer for each model, one per sample."""
+        """Predicted acceleration (m/s², positive up) at the accelerometer for each model."""
+        out = self.step_predictions(first_index, fs_hz, force_n, walker_x_m, pacing_hz)
+        return {k: p.acceleration_m_s2 for k, p in out.items()}
+
+    def step_predictions(self, first_index: int, fs_hz: float, force_n: np.ndarray,
+                         walker_x_m: np.ndarray, pacing_hz: float | np.ndarray) -> dict[str, Prediction]:
+        """Acceleration and displacement at the accelerometer, positive UP, per model."""
         force = np.asarray(force_n, float).reshape(-1)
         x = np.asarray(walker_x_m, float).reshape(-1)
         if force.shape != x.shape:
@@ -126,12 +163,14 @@ class ModelBank:
         pacing = np.broadcast_to(np.asarray(pacing_hz, float), force.shape)
         self._ensure_models(require_positive("fs_hz", fs_hz))
         self._bridge_gap(int(first_index))
-        code = self._code_force(pacing)
-        out: dict[str, np.ndarray] = {}
+        code = self._code_forces(pacing)
+        out: dict[str, Prediction] = {}
         for spec in self.config.models:
-            drive = force if spec.force == "measured" else code
+            drive = force if spec.force == "measured" else code[spec.dlf_set]
             block = WalkerBlock(int(first_index), self._fs, drive[:, None], x[:, None])
-            out[spec.name] = self._models[spec.name].step(block).acceleration_m_s2[:, 0]
+            resp = self._models[spec.name].step(block)
+            # Models: positive down. Published/returned: positive up (accelerometer sign).
+            out[spec.name] = Prediction(-resp.acceleration_m_s2[:, 0], -resp.displacement_m[:, 0])
         self._next = int(first_index) + force.size
         self._track(x)
         return out
@@ -171,8 +210,9 @@ class ModelBank:
                 m.step(empty)
         self._phase += 2 * np.pi * (0.0 if np.isnan(self._last_pacing) else self._last_pacing) * gap / self._fs
 
-    def _code_force(self, pacing: np.ndarray) -> np.ndarray:
-        # Hold the last valid pacing through NaN samples; before any, only the weight acts.
+    def _code_forces(self, pacing: np.ndarray) -> dict[str, np.ndarray]:
+        # Hold the last valid pacing through NaN samples; before any (and without a
+        # target pacing), only the weight acts.
         p = pacing.copy()
         last = self._last_pacing
         for k in range(p.size):
@@ -184,12 +224,15 @@ class ModelBank:
         phase = self._phase + np.cumsum(dphase) - dphase
         self._phase = float(phase[-1] + dphase[-1]) if p.size else self._phase
         weight = self.mass_kg * GRAVITY_M_S2
-        out = np.full(p.size, weight)
         known = np.isfinite(p)
-        for fw in np.unique(p[known]):
-            sel = p == fw
-            out[sel] = fourier_force_from_phase(phase[sel], weight, float(fw), "young")
-        return out
+        forces = {}
+        for dlf_set in {m.dlf_set for m in self.config.models if m.force == "code"}:
+            out = np.full(p.size, weight)
+            for fw in np.unique(p[known]):
+                sel = p == fw
+                out[sel] = fourier_force_from_phase(phase[sel], weight, float(fw), dlf_set)
+            forces[dlf_set] = out
+        return forces
 
     def _track(self, x: np.ndarray) -> None:
         last = x[np.isfinite(x)][-1:] if np.any(np.isfinite(x)) else np.array([np.nan])

@@ -58,7 +58,8 @@ _PRESETS = {
         name="monash", span_m=8.7, width_m=1.5, mass_per_length_kg_m=99.8, total_mass_kg=939.0,
         frequencies_hz=(5.57,), damping_ratios=(0.006,), modal_mass_kg=487.0,
         inertial_mass_kg=610.0, accelerometer_x_m=4.35, force_plate_x_m=4.35,
-        force_plate_y_m=0.2, force_plate_moving_mass_kg=21.3, force_plate_mass_kg=38.0,
+        # Thesis 5.2.2: 200 mm off the centreline towards the left edge (+y = right).
+        force_plate_y_m=-0.2, force_plate_moving_mass_kg=21.3, force_plate_mass_kg=38.0,
         covering_thickness_m=0.004, resonant_pacing_hz=1.87),
     "warwick": BridgePreset(
         name="warwick", span_m=16.2, width_m=2.0, mass_per_length_kg_m=829.0, total_mass_kg=16500.0,
