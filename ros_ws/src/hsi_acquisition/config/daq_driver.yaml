@@ -12,6 +12,7 @@ daq_driver:
     trial_id: daq_trial        # later trials of the same run get _2, _3, ...
     reconnect_period_s: 0.5    # retry period while the sender is down
     settle_s: 0.3              # pause after the START event so recorders open the bag first
+    wait_for_subscribers: 0    # connect to the DAQ only once this many subscribers listen
     subject_id: ""
     subject_mass_kg: 0.0
     target_pacing_hz: 0.0

@@ -6,7 +6,8 @@ It also acts as the trigger part of the trial manager: TrialInfo (latched, from 
 parameters) and TrialEvents START / ON_BRIDGE / OFF_BRIDGE / END on the data clock.
 
 Parameters (``config/daq_driver.yaml``): channel_map_file, protocol (tcp|udp), host, port,
-framing (binary|csv), block_size, trial_id, reconnect_period_s, settle_s, and the TrialInfo
+framing (binary|csv), block_size, trial_id, reconnect_period_s, settle_s,
+wait_for_subscribers (connect only once that many subscribers listen), and the TrialInfo
 fields subject_id, subject_mass_kg, target_pacing_hz, bridge_preset, notes.
 """
 from __future__ import annotations
@@ -31,7 +32,7 @@ from .transport import DEFAULT_HOST, DEFAULT_PORT, Endpoint, StreamReceiver
 
 PARAMS = {"channel_map_file": "", "protocol": "tcp", "host": DEFAULT_HOST, "port": DEFAULT_PORT,
           "framing": "binary", "block_size": 10, "trial_id": "daq_trial",
-          "reconnect_period_s": 0.5, "settle_s": 0.3, "subject_id": "", "subject_mass_kg": 0.0,
+          "reconnect_period_s": 0.5, "settle_s": 0.3, "wait_for_subscribers": 0, "subject_id": "", "subject_mass_kg": 0.0,
           "target_pacing_hz": 0.0, "bridge_preset": "custom", "notes": ""}
 # Issues of these kinds can repeat every frame; publish at most one per this period.
 THROTTLED = {"mismatch": 1.0, "decode": 1.0}
@@ -67,11 +68,23 @@ class DaqDriverNode(Node):
 
     # -- receiver thread -------------------------------------------------------------------------
     def _receive(self) -> None:
+        self._wait_for_subscribers()
         try:
             self.receiver.run()
         except OSError as exc:
             self._issue(StreamIssue("connection", f"cannot open the DAQ socket: {exc}; check "
                                     f"parameters host/port/protocol"))
+
+    def _wait_for_subscribers(self) -> None:
+        """Hold the DAQ connection until N subscribers (e.g. the recorder) listen on every
+        topic, so the trial's START event is not published into the void."""
+        wanted = int(self.params["wait_for_subscribers"])
+        pubs = [*self.pubs.values(), self.events]
+        while wanted > 0 and not self.receiver.stop.is_set():
+            if all(p.get_subscription_count() >= wanted for p in pubs):
+                self.receiver.stop.wait(0.2)  # matched both ways before the first message
+                return
+            self.receiver.stop.wait(0.05)
 
     def _on_connect(self, peer: str) -> None:
         self.get_logger().info(f"connected to DAQ sender {peer}")
@@ -82,7 +95,12 @@ class DaqDriverNode(Node):
 
     def _on_data(self, data: bytes) -> None:
         with self._lock:
-            self._publish(self.core.feed(data))
+            try:
+                self._publish(self.core.feed(data))
+            except Exception as exc:  # noqa: BLE001 - one bad chunk must not stop the driver
+                self.core.decoder.reset()
+                self._issue(StreamIssue("decode", f"{type(exc).__name__}: {exc}; buffered "
+                                        f"bytes discarded, waiting for the next frame"))
 
     # -- translation --------------------------------------------------------------------------------
     def _publish(self, items) -> None:
@@ -125,7 +143,10 @@ class DaqDriverNode(Node):
         if issue.kind in hint:
             text += f" ({hint[issue.kind]})"
         level = DiagnosticStatus.OK if issue.kind == "connection" else DiagnosticStatus.WARN
-        (self.get_logger().info if level == DiagnosticStatus.OK else self.get_logger().warning)(text)
+        if level == DiagnosticStatus.OK:  # rclpy wants one severity per call site
+            self.get_logger().info(text)
+        else:
+            self.get_logger().warning(text)
         s = self.core.stats
         values = [KeyValue(key=k, value=str(v)) for k, v in (
             ("kind", issue.kind), ("trial_id", issue.trial_id), ("first_index", issue.first_index),

@@ -205,8 +205,10 @@ class DaqStreamCore:
         self.trial_id = self.base_trial_id if k == 1 else f"{self.base_trial_id}_{k}"
         self._trigger.reset()
         self._expected = 0
-        return [TrialStarted(self.trial_id, self.map.sample_rate_hz),
-                TrialEventOut("start", 0, self.trial_id)]
+        # START before the trial info: a recorder opens the trial bag on START and then files
+        # the info into it (info first would open a stray run bag)
+        return [TrialEventOut("start", 0, self.trial_id),
+                TrialStarted(self.trial_id, self.map.sample_rate_hz)]
 
     def _end_trial(self, index: int, detail: str) -> list[Item]:
         items = self._flush()
