@@ -24,7 +24,7 @@ sim_lab:
       fs_hz: 500.0
       block_size: 10
       stand_before_s: 1.0
-      approach_m: 2.5
+      approach_m: 3.3          # m; puts one left step fully on the force plate
       exit_m: 2.0
       free_decay_s: 8.0
       rs_gap_s: 1.0
