@@ -39,6 +39,9 @@ from .hsi_programme import ProgrammeOptions, analyze_trial
 from .trial_outputs import dlf_result_fields, hsi_metrics_fields, write_trial_outputs
 
 
+MAX_OPEN_TRIALS = 3
+
+
 class AnalysisNode(Node):
     def __init__(self) -> None:
         super().__init__("analysis")
@@ -51,9 +54,11 @@ class AnalysisNode(Node):
         self.options = ProgrammeOptions(
             force_model=str(self.get_parameter("force_model").value),
             amplitude_dependent=bool(self.get_parameter("amplitude_dependent").value))
-        self.buffer: TrialBuffer | None = None
-        self.meta: TrialMeta | None = None
-        self._end_wall: float | None = None
+        # one buffer per trial id: blocks of a trial may arrive before its START event
+        # (topics are not ordered against each other), so none is dropped waiting for it
+        self.buffers: dict[str, TrialBuffer] = {}
+        self.infos: dict[str, TrialMeta] = {}
+        self._ended: dict[str, float] = {}
         self.pub_dlf = self.create_publisher(DlfResult, ANALYSIS_DLF, latched_qos(20))
         self.pub_hsi = self.create_publisher(HsiMetrics, ANALYSIS_HSI, latched_qos(10))
         self.pub_diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 50)
@@ -66,53 +71,58 @@ class AnalysisNode(Node):
         self.create_timer(0.2, self._maybe_analyse)
 
     # -- trial bookkeeping ----------------------------------------------------------------
+    def _buffer(self, trial_id: str) -> TrialBuffer:
+        if trial_id not in self.buffers:
+            while len(self.buffers) >= MAX_OPEN_TRIALS:  # a trial whose END never came
+                stale = next(iter(self.buffers))
+                self._warn(f"trial {stale}: no END event before {MAX_OPEN_TRIALS} newer trials; "
+                           "its buffer is dropped — check the trial events")
+                self.buffers.pop(stale)
+                self._ended.pop(stale, None)
+            self.buffers[trial_id] = TrialBuffer(where=f"trial {trial_id} (live topics)",
+                                                 meta=self.infos.get(trial_id))
+        return self.buffers[trial_id]
+
     def _on_info(self, msg: TrialInfo) -> None:
         try:
-            self.meta = TrialMeta.from_msg(msg)
+            meta = TrialMeta.from_msg(msg)
         except (TypeError, ValueError) as exc:
             self._warn(f"{TRIAL_INFO}: unreadable trial info ({exc}); check the trial manager")
             return
-        if self.buffer is not None and self.buffer.meta is None:
-            self.buffer.meta = self.meta
+        self.infos = {meta.trial_id: meta}  # only the latest trial's info is kept
+        if meta.trial_id in self.buffers:
+            self.buffers[meta.trial_id].meta = meta
 
     def _on_event(self, msg: TrialEvent) -> None:
-        if msg.event == TrialEvent.START:
-            self.buffer = TrialBuffer(where=f"trial {msg.trial_id or '?'} (live topics)")
-            if self.meta is not None and self.meta.trial_id in ("", msg.trial_id):
-                self.buffer.meta = self.meta
-            self._end_wall = None
-        elif self.buffer is None:
-            self._warn(f"{TRIAL_EVENTS}: event {msg.event} before any START; ignored until the "
-                       "next trial starts")
-            return
         self._on_message(TRIAL_EVENTS, msg)
-        if msg.event == TrialEvent.END:
-            self._end_wall = time.monotonic()
+        if msg.event == TrialEvent.END and msg.trial_id in self.buffers:
+            self._ended[msg.trial_id] = time.monotonic()
 
     def _on_message(self, topic: str, msg) -> None:
-        if self.buffer is None:
-            return  # between trials: nothing to analyse
+        trial_id = str(msg.trial_id)
+        if not trial_id:
+            return  # no trial running: nothing to analyse
         try:
-            add_message(self.buffer, topic, msg)
+            add_message(self._buffer(trial_id), topic, msg)
         except Exception as exc:  # noqa: BLE001 - one bad message must not stop the node
             self._warn(f"{topic}: message at first_index {getattr(msg, 'first_index', '?')} "
                        f"dropped ({exc}); check the publisher's block layout")
 
     def _maybe_analyse(self) -> None:
-        buffer = self.buffer
-        if buffer is None or self._end_wall is None:
-            return
-        end = buffer.events.get("end", 0)
-        waited = time.monotonic() - self._end_wall
-        if buffer.incomplete(end) and waited < float(self.get_parameter("end_timeout_s").value):
-            return  # blocks of other topics may still be in flight
-        self.buffer, self._end_wall = None, None
-        self._analyse(buffer)
+        timeout = float(self.get_parameter("end_timeout_s").value)
+        for trial_id, ended in list(self._ended.items()):
+            buffer = self.buffers[trial_id]
+            missing = buffer.incomplete(buffer.events.get("end", 0))
+            if missing and time.monotonic() - ended < timeout:
+                continue  # blocks of other topics may still be in flight
+            if missing:
+                self._warn(f"trial {trial_id}: {missing} incomplete {timeout} s after END; "
+                           "analysing what arrived")
+            del self._ended[trial_id], self.buffers[trial_id]
+            self._analyse(buffer)
 
     # -- the analysis ----------------------------------------------------------------------
     def _analyse(self, buffer: TrialBuffer) -> None:
-        if buffer.meta is None and self.meta is not None:
-            buffer.meta = self.meta
         try:
             loaded = trial_from_buffer(buffer)
             result = analyze_trial(loaded.record, self.options)
