@@ -1,0 +1,143 @@
+"""Comparison node: live measured-vs-predicted numbers per model (thin; core in live_comparison).
+
+Subscribes the processed GRF blocks (causally filtered mid-span acceleration), the model
+predictions and tracked system properties, and the trial info/events; publishes one
+``ComparisonMetrics`` per model on ``/hsi/live/comparison`` each time the compared data
+advance by ``publish_every_samples`` (50 samples = 10 Hz of data at 500 Hz: data time, so a
+replay gives the same messages), plus a final set at the trial end, which it also writes to
+``results_dir/<trial_id>/live_comparison.json`` when ``results_dir`` is set.
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict
+from pathlib import Path
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from hsi_acquisition.messages import data_stamp, fill_message
+from hsi_acquisition.processing.acceleration import CausalFilter, design_filter
+from hsi_acquisition.processing.for_bridge import processing_config
+from hsi_acquisition.ros.qos import block_qos, latched_qos
+from hsi_acquisition.topics import (DIAGNOSTICS, LIVE_COMPARISON, MODEL_PREDICTIONS, MODEL_SYSTEM,
+                                    PROCESSED_GRF, TRIAL_EVENTS, TRIAL_INFO)
+from hsi_msgs.msg import ComparisonMetrics, GrfBlock, ModelPrediction, SystemProperties, TrialEvent, TrialInfo
+
+from .live_comparison import ComparisonConfig, LiveComparison, ModelComparison
+
+
+class ComparisonNode(Node):
+    def __init__(self) -> None:
+        super().__init__("comparison")
+        self.declare_parameter("preset", "monash")
+        self.declare_parameter("publish_every_samples", 50)
+        self.declare_parameter("results_dir", "")
+        self.trial_id, self.preset, self.fs_hz = "", str(self.get_parameter("preset").value), 500.0
+        self.every = int(self.get_parameter("publish_every_samples").value)
+        self._published_upto: dict[str, int] = {}
+        self.core = self._new_core()
+        self.pub = self.create_publisher(ComparisonMetrics, LIVE_COMPARISON, block_qos())
+        self.diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 50)
+        self.create_subscription(GrfBlock, PROCESSED_GRF, self._on_grf, block_qos())
+        self.create_subscription(ModelPrediction, MODEL_PREDICTIONS, self._on_prediction, block_qos())
+        self.create_subscription(SystemProperties, MODEL_SYSTEM, self._on_system, block_qos())
+        self.create_subscription(TrialInfo, TRIAL_INFO, self._on_info, latched_qos())
+        self.create_subscription(TrialEvent, TRIAL_EVENTS, self._on_event, block_qos())
+
+    def _new_core(self) -> LiveComparison:
+        try:
+            spec = processing_config(self.preset, fs_hz=self.fs_hz).acceleration_filter
+            sos = design_filter(spec, self.fs_hz)
+            make_filter = lambda: CausalFilter(sos)  # noqa: E731
+        except Exception as exc:  # noqa: BLE001 - unknown preset: compare unfiltered, say so
+            self._warn(f"no acceleration filter for preset {self.preset!r} ({exc}); comparing "
+                       f"unfiltered predictions — check the trial info's bridge_preset")
+            make_filter = None
+        self._published_upto = {}
+        return LiveComparison(ComparisonConfig(self.fs_hz), make_filter)
+
+    def _on_info(self, msg: TrialInfo) -> None:
+        self.trial_id = msg.trial_id
+        self.preset = msg.bridge_preset or self.preset
+        self.fs_hz = float(msg.sample_rate_hz) or self.fs_hz
+        self.core = self._new_core()
+
+    def _on_event(self, msg: TrialEvent) -> None:
+        if msg.event == TrialEvent.START:
+            self.trial_id = msg.trial_id or self.trial_id
+            self.core = self._new_core()
+        elif msg.event == TrialEvent.END:
+            results = self.core.results()
+            for r in results:
+                self._publish(r)
+            self._write_final(results)
+
+    def _on_grf(self, msg: GrfBlock) -> None:
+        self.core.add_measured(int(msg.first_index), msg.acceleration_filtered_m_s2)
+        self._maybe_publish()
+
+    def _on_prediction(self, msg: ModelPrediction) -> None:
+        if len(msg.acceleration_m_s2) == 0:
+            self._warn(f"{MODEL_PREDICTIONS}: empty prediction block from {msg.model!r} ignored")
+            return
+        self.core.add_prediction(msg.model, int(msg.first_index), msg.acceleration_m_s2)
+        for text in self.core.warnings:
+            self._warn(text)
+        self.core.warnings.clear()
+        self._maybe_publish()
+
+    def _on_system(self, msg: SystemProperties) -> None:
+        self.core.add_system(msg.model, msg.frequency_hz, msg.damping_ratio)
+
+    def _maybe_publish(self) -> None:
+        for model in self.core.models():
+            r = self.core.result(model)
+            if r is None:
+                continue
+            if r.sample_index + 1 - self._published_upto.get(model, 0) >= self.every:
+                self._publish(r)
+
+    def _publish(self, r: ModelComparison) -> None:
+        self._published_upto[r.model] = r.sample_index + 1
+        fields = asdict(r)
+        fields["trial_id"] = self.trial_id
+        fields["header"] = {"stamp": data_stamp(r.sample_index, self.fs_hz), "frame_id": "bridge"}
+        self.pub.publish(fill_message(ComparisonMetrics(), fields))
+
+    def _write_final(self, results: list[ModelComparison]) -> None:
+        root = str(self.get_parameter("results_dir").value)
+        if not root or not results:
+            return
+        out = Path(root) / (self.trial_id or "trial") / "live_comparison.json"
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            rows = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                     for k, v in asdict(r).items()} for r in results]
+            out.write_text(json.dumps({"trial_id": self.trial_id, "models": rows}, indent=2))
+            self.get_logger().info(f"final comparison written to {out}")
+        except OSError as exc:
+            self._warn(f"cannot write {out}: {exc.strerror}; check results_dir")
+
+    def _warn(self, text: str) -> None:
+        self.get_logger().warning(text)
+        if hasattr(self, "diag"):
+            self.diag.publish(DiagnosticArray(status=[DiagnosticStatus(
+                level=DiagnosticStatus.WARN, name="comparison", message=text)]))
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = ComparisonNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0

@@ -1,0 +1,186 @@
+"""Live predicted-vs-measured comparison (SPEC §1.3): the core of the comparison node.
+
+Measured mid-span acceleration arrives already causally filtered (processing node); each
+model's prediction is put through the *same* causal filter here, so both carry the same
+group delay and band and are compared sample by sample at equal sample indices — the
+filter delay is accounted for by construction rather than by a time shift, which would
+ignore the filter's attenuation. Every metric is computed on data time (sample indices):
+replaying a bag at any rate gives the same numbers.
+
+Metrics per model, over the samples where both measured and predicted exist so far:
+running envelope (peak |a| over the last ``envelope_window_s``), max |a|, max of the 1-s
+running RMS (``hsi_model.metrics.running_rms`` definition), relative error of the max 1-s RMS,
+Sétra comfort class of measured and predicted max |a| (thesis Table 4.2).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .metrics import COMFORT_LIMITS_M_S2
+
+def comfort_class_number(a_max_m_s2: float) -> int:
+    """1..4 for CL1..CL4 (a value on a limit belongs to the class above); 0 if unknown."""
+    if not np.isfinite(a_max_m_s2):
+        return 0
+    return int(np.searchsorted(COMFORT_LIMITS_M_S2, a_max_m_s2, side="right")) + 1
+
+
+@dataclass(frozen=True)
+class ComparisonConfig:
+    """fs_hz: sample rate, Hz; rms_window_s: RMS window, s (1 s, thesis 2.5.1);
+    envelope_window_s: window of the running envelope, s."""
+    fs_hz: float = 500.0
+    rms_window_s: float = 1.0
+    envelope_window_s: float = 1.0
+
+
+@dataclass(frozen=True)
+class ModelComparison:
+    """The comparison numbers of one model at ``sample_index`` (last sample included)."""
+    model: str
+    sample_index: int
+    measured_envelope_m_s2: float
+    predicted_envelope_m_s2: float
+    measured_max_abs_m_s2: float
+    predicted_max_abs_m_s2: float
+    measured_max_rms_1s_m_s2: float
+    predicted_max_rms_1s_m_s2: float
+    relative_error: float
+    measured_comfort_class: int
+    predicted_comfort_class: int
+    system_frequency_hz: float = float("nan")
+    system_damping_ratio: float = float("nan")
+
+
+class _Series:
+    """A growing signal indexed by sample index from 0. Samples that arrived as NaN (invalid)
+    count as arrived and are left out of the metrics; samples never received end the prefix."""
+
+    def __init__(self) -> None:
+        self.values = np.zeros(0)
+        self.arrived = np.zeros(0, dtype=bool)
+
+    def put(self, first_index: int, block: np.ndarray) -> None:
+        end = first_index + block.size
+        if end > self.values.size:
+            grow = max(end, 2 * self.values.size)
+            self.values = np.concatenate([self.values, np.full(grow - self.values.size, np.nan)])
+            self.arrived = np.concatenate([self.arrived, np.zeros(grow - self.arrived.size, bool)])
+        self.values[first_index:end] = block
+        self.arrived[first_index:end] = True
+
+    def known_until(self) -> int:
+        """Number of leading samples that have arrived."""
+        if self.arrived.all():
+            return int(self.arrived.size)
+        return int(np.argmin(self.arrived))
+
+
+@dataclass
+class _RunningStats:
+    """Incremental max|a| and max 1-s RMS over a growing series (same windows as offline)."""
+    window: int
+    done: int = 0
+    max_abs: float = float("nan")
+    max_rms: float = float("nan")
+    csum: list = field(default_factory=lambda: [0.0])
+
+    def advance(self, series: np.ndarray, upto: int) -> None:
+        if upto <= self.done:
+            return
+        new = np.nan_to_num(series[self.done:upto], nan=0.0)  # invalid samples add nothing
+        sq = np.cumsum(np.square(new)) + self.csum[-1]
+        self.csum.extend(sq.tolist())
+        peak = float(np.max(np.abs(new)))
+        self.max_abs = peak if not np.isfinite(self.max_abs) else max(self.max_abs, peak)
+        cs = np.asarray(self.csum)
+        k = np.arange(max(self.done + 1, self.window), upto + 1)
+        if k.size:
+            rms = np.sqrt((cs[k] - cs[k - self.window]) / self.window)
+            best = float(np.max(rms))
+            self.max_rms = best if not np.isfinite(self.max_rms) else max(self.max_rms, best)
+        self.done = upto
+
+
+class LiveComparison:
+    """Aligns measured and per-model predicted acceleration by sample index.
+
+    Args:
+        config: windows and sample rate.
+        make_filter: factory of the causal filter the measured signal went through (an object
+            with ``process(block) -> block`` keeping its state); None = compare unfiltered.
+    """
+
+    def __init__(self, config: ComparisonConfig,
+                 make_filter: Callable[[], object] | None = None) -> None:
+        self.config = config
+        self._make_filter = make_filter
+        self.reset()
+
+    def reset(self) -> None:
+        self._measured = _Series()
+        self._predicted: dict[str, _Series] = {}
+        self._filters: dict[str, object] = {}
+        self._next_pred: dict[str, int] = {}
+        self._stats: dict[str, tuple[_RunningStats, _RunningStats]] = {}
+        self._system: dict[str, tuple[float, float]] = {}
+        self.warnings: list[str] = []
+
+    @property
+    def _rms_window(self) -> int:
+        return max(1, int(round(self.config.rms_window_s * self.config.fs_hz)))
+
+    def add_measured(self, first_index: int, acceleration_m_s2: np.ndarray) -> None:
+        self._measured.put(int(first_index), np.asarray(acceleration_m_s2, dtype=float))
+
+    def add_prediction(self, model: str, first_index: int, acceleration_m_s2: np.ndarray) -> None:
+        a = np.asarray(acceleration_m_s2, dtype=float)
+        expected = self._next_pred.get(model, 0)
+        if first_index != expected:
+            # A gap or repeat breaks the filter's continuity: restart it, say so.
+            self.warnings.append(f"prediction {model}: block at {first_index}, expected {expected}; "
+                                 f"filter restarted")
+            self._filters.pop(model, None)
+        if model not in self._filters and self._make_filter is not None:
+            self._filters[model] = self._make_filter()
+        filt = self._filters.get(model)
+        self._predicted.setdefault(model, _Series()).put(
+            int(first_index), filt.process(a) if filt is not None else a)
+        self._next_pred[model] = int(first_index) + a.size
+
+    def add_system(self, model: str, frequency_hz: float, damping_ratio: float) -> None:
+        self._system[model] = (float(frequency_hz), float(damping_ratio))
+
+    def models(self) -> list[str]:
+        return sorted(self._predicted)
+
+    def results(self) -> list[ModelComparison]:
+        out = []
+        for model in self.models():
+            r = self.result(model)
+            if r is not None:
+                out.append(r)
+        return out
+
+    def result(self, model: str) -> ModelComparison | None:
+        pred = self._predicted[model]
+        upto = min(self._measured.known_until(), pred.known_until())
+        if upto < 1:
+            return None
+        w = self._rms_window
+        stats = self._stats.setdefault(model, (_RunningStats(w), _RunningStats(w)))
+        stats[0].advance(self._measured.values, upto)
+        stats[1].advance(pred.values, upto)
+        env = max(1, int(round(self.config.envelope_window_s * self.config.fs_hz)))
+        lo = max(0, upto - env)
+        m_env = float(np.nanmax(np.abs(self._measured.values[lo:upto]), initial=0.0))
+        p_env = float(np.nanmax(np.abs(pred.values[lo:upto]), initial=0.0))
+        m_rms, p_rms = stats[0].max_rms, stats[1].max_rms
+        rel = (p_rms - m_rms) / m_rms if np.isfinite(m_rms) and m_rms > 0 else float("nan")
+        f, xi = self._system.get(model, (float("nan"), float("nan")))
+        return ModelComparison(model, upto - 1, m_env, p_env, stats[0].max_abs, stats[1].max_abs,
+                               m_rms, p_rms, rel, comfort_class_number(stats[0].max_abs),
+                               comfort_class_number(stats[1].max_abs), f, xi)
