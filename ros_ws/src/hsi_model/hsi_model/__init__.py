@@ -12,14 +12,17 @@ from .forces import (DLF_SETS, discrete_footfall_columns, dynamic_load_factors,
 from .interface import ResponseBlock, StructureModel, WalkerBlock
 from .modal_bridge import ModalBridge
 from .models import MODEL_KINDS, make_model
+from .numerical_emf import (NumericalEmf, bisect_equivalent_damping, crossing_rms,
+                            numerical_equivalent_moving_force, rm_error)
 from .pedestrians import PedestrianParams, calibrated_msmd, resonant_harmonic
 from .presets import BridgePreset, bridge_preset
 
 __all__ = [
     "BlockError", "BridgePreset", "ConfigurationError", "CoupledBridgeModel", "DLF_SETS",
-    "FEBridge", "MODEL_KINDS", "ModalBridge", "ModelError", "PedestrianParams", "PresetError",
+    "FEBridge", "MODEL_KINDS", "ModalBridge", "ModelError", "NumericalEmf", "PedestrianParams", "PresetError",
     "ResponseBlock", "ScenarioError", "StructureModel", "Support", "WalkerBlock",
-    "analytical_equivalent_damping", "bridge_preset", "calibrated_msmd", "crowd_equivalent_damping",
+    "analytical_equivalent_damping", "bisect_equivalent_damping", "bridge_preset", "crossing_rms", "calibrated_msmd", "crowd_equivalent_damping",
     "discrete_footfall_columns", "dynamic_load_factors", "equivalent_damping_for_bridge",
-    "fourier_walking_force", "make_model", "resonant_harmonic",
+    "fourier_walking_force", "make_model", "numerical_equivalent_moving_force", "resonant_harmonic",
+    "rm_error",
 ]
