@@ -35,7 +35,10 @@ def _group(results: list[TrialResult]) -> dict[tuple[str, float], list[TrialResu
         raise AnalysisInputError("results: empty campaign; pass at least one TrialResult")
     groups: dict[tuple[str, float], list[TrialResult]] = {}
     for r in results:
-        key = (r.subject_id or r.trial_id, round(r.bs_pacing_hz, 2))
+        # trials group by the metronome's target pacing (thesis Tables 4.1-4.6); the
+        # measured pacing scatters between repeats, so it is only the fallback
+        pacing = r.target_pacing_hz if np.isfinite(r.target_pacing_hz) else r.bs_pacing_hz
+        key = (r.subject_id or r.trial_id, round(float(pacing), 2))
         groups.setdefault(key, []).append(r)
     return dict(sorted(groups.items(), key=lambda kv: (kv[1][0].subject_mass_kg, kv[0][1])))
 

@@ -125,7 +125,7 @@ def campaign(folder: Path, output: Path, options: ProgrammeOptions, report: bool
     for table in extra:
         from .campaign import write_csv
         write_csv(table, output / f"{table.name}.csv")
-    if not quiet and cal is not None:
+    if cal is not None:
         print(f"MSMD calibration: beta = {cal.beta_opt:.3f}, xi_p = {cal.damping_ratio_opt:.3f}"
               f" (sum E_i^2 = {cal.objective_opt:.2e}) over {len(cal.subject_ids)} subject(s)")
     print(f"campaign: {len(results)} trial(s) analysed, {len(failures)} skipped -> {output}")

@@ -122,6 +122,7 @@ class TrialResult:
     rs_coverage: float
     force_model: str
     delta_dlf_instrument_percent: np.ndarray | None = None
+    target_pacing_hz: float = float("nan")
     decay: DecayIdentification | None = None
     spectra: dict[str, DlfSpectrum] = field(default_factory=dict)
     series: TrialSeries | None = None
@@ -143,6 +144,7 @@ class TrialResult:
             "bridge_damping_ratio": self.bridge_damping_ratio,
             "sim_properties": {k: list(v) for k, v in self.sim_properties.items()},
             "rs_coverage": self.rs_coverage, "force_model": self.force_model,
+            "target_pacing_hz": self.target_pacing_hz,
         }
         if self.delta_dlf_instrument_percent is not None:
             out["delta_dlf_instrument_percent"] = self.delta_dlf_instrument_percent.tolist()
@@ -310,7 +312,8 @@ def analyze_trial(record: TrialRecord, options: ProgrammeOptions | None = None) 
         max_rms_1s_m_s2=float(max_running_rms(measured_window, fs)) if n_window >= fs else r_m,
         comfort_class=comfort_class(r_m), bridge_frequency_hz=f_b, bridge_damping_ratio=xi_b,
         sim_properties=props, rs_coverage=coverage, force_model=options.force_model,
-        delta_dlf_instrument_percent=instrument, decay=decay, spectra=spectra, series=series)
+        delta_dlf_instrument_percent=instrument, target_pacing_hz=record.target_pacing_hz,
+        decay=decay, spectra=spectra, series=series)
 
 
 def _discrete_inputs(record: TrialRecord, trajectory: Trajectory, n_sim: int, span_m: float,
