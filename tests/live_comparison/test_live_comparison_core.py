@@ -60,10 +60,12 @@ def test_only_common_prefix_is_compared_and_gaps_restart_the_filter():
     (r,) = lc.results()
     assert r.sample_index == 1499
     assert r.measured_max_rms_1s_m_s2 == pytest.approx(max_running_rms(meas[:1500], FS))
-    lc.add_prediction("MF", 1600, pred[1600:2000])  # 100-sample gap
+    lc.add_prediction("MF", 1600, pred[1600:2000])  # 100-sample gap (a lost block)
     assert any("expected 1500" in w for w in lc.warnings)
     (r,) = lc.results()
-    assert r.sample_index == 1499  # the hole stops the comparison at its start
+    assert r.sample_index == 1999  # compared past the hole, the hole left out
+    holed = meas[:2000].copy()
+    assert r.measured_max_abs_m_s2 == pytest.approx(max_abs(holed))
 
 
 def test_comfort_classes_on_the_setra_limits():

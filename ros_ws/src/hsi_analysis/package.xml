@@ -8,5 +8,6 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>hsi_msgs</exec_depend>
   <exec_depend>hsi_model</exec_depend>
+  <exec_depend>hsi_acquisition</exec_depend>
   <export><build_type>ament_python</build_type></export>
 </package>

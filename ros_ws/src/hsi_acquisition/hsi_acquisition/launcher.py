@@ -10,6 +10,7 @@ nodes:
     parameters: [sim_monash.yaml]   # ROS 2 parameter files; relative to this file, then to
                                     # the package's share/<package>/config
     arguments: []                   # extra command-line arguments before --ros-args
+    ros_args: [-p, "rate:=4.0"]     # extra arguments after the parameter files
     required: true                  # when it exits, everything is shut down
   - name: recorder
     command: [hsi, record, -o, bags]  # or any command line
@@ -99,6 +100,7 @@ def _node_spec(entry, index: int, path: Path) -> NodeSpec:
         command += ["--ros-args", "-r", f"__node:={name}"]
         for pf in entry.get("parameters", []):
             command += ["--params-file", str(_resolve_param_file(str(pf), path.parent, package))]
+        command += [str(a) for a in entry.get("ros_args", [])]
     else:
         raise LaunchError(f"{path}: nodes[{index}] ({name}): give 'command' or "
                           f"'package' + 'executable'")
@@ -115,7 +117,9 @@ class Launch:
         self._threads: list[threading.Thread] = []
         self._stopping = False
 
-    def start(self) -> None:
+    def start(self, log=None) -> None:
+        """Start every child; their prefixed output goes to ``log`` (default stderr)."""
+        self._log = log or sys.stderr
         for spec in self.specs:
             env = dict(os.environ, **spec.env)
             # DDS must stay on loopback whatever the caller's environment says (SPEC §3).
@@ -123,7 +127,7 @@ class Launch:
             proc = subprocess.Popen(spec.command, env=env, stdout=subprocess.PIPE,
                                     stderr=subprocess.STDOUT, start_new_session=True)
             self.procs[spec.name] = proc
-            t = threading.Thread(target=_pump, args=(spec.name, proc), daemon=True)
+            t = threading.Thread(target=_pump, args=(spec.name, proc, self._log), daemon=True)
             t.start()
             self._threads.append(t)
 
@@ -171,9 +175,10 @@ def _signal(proc: subprocess.Popen, sig: int) -> None:
         pass
 
 
-def _pump(name: str, proc: subprocess.Popen) -> None:
+def _pump(name: str, proc: subprocess.Popen, out) -> None:
     for line in iter(proc.stdout.readline, b""):
-        sys.stderr.write(f"[{name}] {line.decode(errors='replace')}")
+        out.write(f"[{name}] {line.decode(errors='replace')}")
+        out.flush()
     proc.stdout.close()
 
 

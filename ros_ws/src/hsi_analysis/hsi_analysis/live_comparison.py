@@ -57,7 +57,7 @@ class ModelComparison:
 
 class _Series:
     """A growing signal indexed by sample index from 0. Samples that arrived as NaN (invalid)
-    count as arrived and are left out of the metrics; samples never received end the prefix."""
+    and samples never received (lost blocks) are left out of the metrics."""
 
     def __init__(self) -> None:
         self.values = np.zeros(0)
@@ -73,10 +73,12 @@ class _Series:
         self.arrived[first_index:end] = True
 
     def known_until(self) -> int:
-        """Number of leading samples that have arrived."""
-        if self.arrived.all():
-            return int(self.arrived.size)
-        return int(np.argmin(self.arrived))
+        """One past the last sample that has arrived (holes inside count as invalid)."""
+        idx = np.flatnonzero(self.arrived)
+        return int(idx[-1]) + 1 if idx.size else 0
+
+    def holes(self, upto: int) -> int:
+        return int(upto - np.count_nonzero(self.arrived[:upto]))
 
 
 @dataclass

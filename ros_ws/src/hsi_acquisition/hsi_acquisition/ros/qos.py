@@ -6,8 +6,8 @@ from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityP
 
 from ..topics import TRIAL_INFO
 
-# 20 s of 10-sample blocks at 500 Hz: a stalled subscriber loses nothing for a while.
-BLOCK_DEPTH = 1000
+# 50 s of 10-sample blocks at 500 Hz: a stalled subscriber loses nothing for a while.
+BLOCK_DEPTH = 2500
 
 
 def block_qos(depth: int = BLOCK_DEPTH) -> QoSProfile:

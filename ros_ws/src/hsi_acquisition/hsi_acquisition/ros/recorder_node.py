@@ -61,7 +61,12 @@ class RecorderNode(Node):
             except BagError as exc:
                 self.get_logger().warning(f"not recording {topic}: {exc}", once=True)
                 continue
-            qos = matching_subscription_qos(self.get_publishers_info_by_topic(topic))
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                # Seen only through a subscriber so far: wait for a publisher, or the QoS guess
+                # (best effort) would lose messages of a reliable publisher.
+                continue
+            qos = matching_subscription_qos(publishers)
             self._subs[topic] = self.create_subscription(
                 cls, topic, self._make_callback(topic, msgtype), qos, raw=True)
             self.get_logger().info(f"recording {topic} [{msgtype}]")
