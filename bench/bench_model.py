@@ -6,12 +6,16 @@
 2. Crowd of 100 MSMD walkers on a 20-element FE bridge: real-time factor (target ≥ 5×).
 Run: .venv/bin/python bench/bench_model.py
 """
+import os
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
-from scipy.integrate import solve_ivp
+# The matrices here are small (≤ 380²): BLAS threads only contend for the 2 shared cores
+# (measured: the crowd run drops from ~13x to ~1x real time under load with threads on).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+import numpy as np  # noqa: E402
+from scipy.integrate import solve_ivp  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "ros_ws" / "src" / "hsi_model"))
 from hsi_model import (FEBridge, ModalBridge, PedestrianParams, WalkerBlock,  # noqa: E402
