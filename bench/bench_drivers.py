@@ -1,0 +1,205 @@
+"""Driver throughput: 16 DAQ channels at 500 Hz + 2 insoles (60×16 sensels).
+
+Runs the real nodes as processes (`daq_driver` with config/channel_map_monash.yaml — 16
+stream columns, 13 published — and `tekscan_driver` synced to the trigger blocks, playing two
+F-Scan .asf files), a TCP sender in this process and a counting subscriber (rclpy) here.
+
+1. Real time (500 Hz) for --seconds: CPU fraction of one core used by each driver
+   (utime+stime from /proc over wall time).
+2. As fast as possible: samples/s that reach the subscriber with zero loss (every sample
+   of every device and insole received, no gap reported) as a ratio to 500 Hz.
+
+    source scripts/env.sh && python bench/bench_drivers.py [--seconds 10]
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(REPO / "ros_ws" / "src" / "hsi_acquisition")]
+LIB = REPO / "ros_ws" / "install" / "hsi_acquisition" / "lib" / "hsi_acquisition"
+CONFIG = REPO / "ros_ws" / "src" / "hsi_acquisition" / "config"
+FS = 500.0
+N_CH = 16
+ROWS, COLS = 60, 16
+
+
+def write_asf(path: Path, n: int, seed: int) -> None:
+    frames = np.random.default_rng(seed).integers(0, 256, (n, ROWS, COLS))
+    with open(path, "w") as f:
+        f.write(f"ROWS {ROWS}\nCOLS {COLS}\nSECONDS_PER_FRAME {1 / FS!r}\nSENSEL_AREA 0.27 cm2\n"
+                f"SATURATION_PRESSURE 862 kPa\nUNITS Raw\n")
+        for k in range(n):
+            f.write(f"Frame {k + 1}\n")
+            f.write("\n".join(",".join(map(str, r)) for r in frames[k]) + "\n")
+
+
+def cpu_seconds(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+class Counter:
+    def __init__(self):
+        import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.node import Node
+
+        from hsi_acquisition.ros.qos import block_qos
+        from hsi_msgs.msg import InsoleFrameBlock, SampleBlock
+        rclpy.init()
+        self.rclpy = rclpy
+        self.node = Node("bench_counter")
+        self.samples = {d: 0 for d in ("load_cells", "force_plate", "accelerometers", "trigger")}
+        self.frames = {"left": 0, "right": 0}
+        self.gaps = 0
+        self.last_time = time.monotonic()
+        for dev in self.samples:
+            self.node.create_subscription(SampleBlock, f"/hsi/raw/{dev}", self._on_block, block_qos())
+        for foot in self.frames:
+            self.node.create_subscription(InsoleFrameBlock, f"/hsi/raw/insole_{foot}",
+                                          self._on_insole, block_qos())
+        self.node.create_subscription(DiagnosticArray, "/hsi/diagnostics", self._on_diag, 100)
+        self._stop = False
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        while not self._stop:
+            self.rclpy.spin_once(self.node, timeout_sec=0.05)
+
+    def _on_block(self, msg):
+        self.samples[msg.device] += msg.n_samples
+        self.last_time = time.monotonic()
+
+    def _on_insole(self, msg):
+        self.frames[msg.foot] += msg.n_frames
+        self.last_time = time.monotonic()
+
+    def _on_diag(self, msg):
+        self.gaps += sum("gap" in s.message for s in msg.status)
+
+    def reset(self):
+        for d in self.samples:
+            self.samples[d] = 0
+        for f in self.frames:
+            self.frames[f] = 0
+        self.gaps = 0
+
+    def total_min(self) -> int:
+        return min(min(self.samples.values()), min(self.frames.values()))
+
+    def close(self):
+        self._stop = True
+        self._thread.join()
+        self.node.destroy_node()
+        self.rclpy.shutdown()
+
+
+def send(port: int, n: int, rate: float, start: int = 0) -> float:
+    """Serve n samples (16 columns) from ``start``; returns the wall time of the stream."""
+    from hsi_acquisition.drivers.framing import FLAG_END, FLAG_START, DaqFrame, encode_frame
+    rng = np.random.default_rng(0)
+    data = rng.standard_normal((n, N_CH)) * 0.1
+    data[:, 12] = 5.0  # trigger at the trial level
+    server = socket.create_server(("127.0.0.1", port), reuse_port=False)
+    server.settimeout(30)
+    conn, _ = server.accept()
+    server.close()
+    t0 = time.monotonic()
+    with conn:
+        for i0 in range(0, n, 10):
+            if rate > 0:
+                delay = t0 + (i0 + 10) / (FS * rate) - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+            flags = (FLAG_START if i0 == 0 else 0) | (FLAG_END if i0 + 10 >= n else 0)
+            conn.sendall(encode_frame(DaqFrame(start + i0, FS, data[i0:i0 + 10], flags)))
+        conn.shutdown(socket.SHUT_WR)
+        time.sleep(0.5)
+    return time.monotonic() - t0
+
+
+def wait_all(counter: Counter, n: int, timeout: float) -> float:
+    deadline = time.monotonic() + timeout
+    while counter.total_min() < n and time.monotonic() < deadline:
+        time.sleep(0.02)
+    return counter.last_time
+
+
+def run(seconds: float, afap_samples: int) -> None:
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.setdefault("ROS_DOMAIN_ID", str(150 + os.getpid() % 50))
+    tmp = Path(tempfile.mkdtemp(prefix="bench_drivers_"))
+    n_rt = int(seconds * FS)
+    n_frames = max(n_rt, afap_samples)
+    for k, foot in enumerate(("left", "right")):
+        write_asf(tmp / f"{foot}.asf", n_frames, k)
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    env = dict(os.environ)
+    drv = subprocess.Popen([str(LIB / "daq_driver"), "--ros-args", "-p",
+                            f"channel_map_file:={CONFIG / 'channel_map_monash.yaml'}",
+                            "-p", f"port:={port}", "-p", "reconnect_period_s:=0.1",
+                            "-p", "settle_s:=0.0"],
+                           env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    tek = subprocess.Popen([str(LIB / "tekscan_driver"), "--ros-args", "-p",
+                            f"left_file:={tmp / 'left.asf'}", "-p", f"right_file:={tmp / 'right.asf'}"],
+                           env=env, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+    counter = Counter()
+    try:
+        # the Tekscan node parses its files, then subscribes to the trigger: wait for it
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not (
+                counter.node.count_subscribers("/hsi/raw/trigger") >= 2
+                and counter.node.count_publishers("/hsi/raw/insole_right") >= 1
+                and counter.node.count_publishers("/hsi/raw/trigger") >= 1):
+            time.sleep(0.1)
+        time.sleep(2.0)  # matched both ways
+        c0 = {p.pid: cpu_seconds(p.pid) for p in (drv, tek)}
+        wall = send(port, n_rt, 1.0)
+        wait_all(counter, n_rt, 10)
+        cpu = {p.pid: (cpu_seconds(p.pid) - c0[p.pid]) / wall for p in (drv, tek)}
+        lost_rt = n_rt - counter.total_min()
+        print(f"real time, {n_rt} samples x {N_CH} channels at {FS:.0f} Hz + 2 insoles "
+              f"{ROWS}x{COLS}: daq_driver {100 * cpu[drv.pid]:.1f} % of one core, "
+              f"tekscan_driver {100 * cpu[tek.pid]:.1f} %, lost {lost_rt} samples, "
+              f"gaps {counter.gaps}")
+        counter.reset()
+        t0 = time.monotonic()
+        send(port, afap_samples, 0.0)
+        t_last = wait_all(counter, afap_samples, 60)
+        received = counter.total_min()
+        rate = received / (t_last - t0)
+        lost = afap_samples - received
+        print(f"as fast as possible: {received}/{afap_samples} samples of every device and "
+              f"insole in {t_last - t0:.2f} s = {rate:.0f} samples/s = {rate / FS:.1f}x 500 Hz "
+              f"(lost {lost}, gaps {counter.gaps})")
+    finally:
+        counter.close()
+        for p in (drv, tek):
+            p.terminate()
+            p.wait(timeout=10)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--seconds", type=float, default=10.0)
+    p.add_argument("--afap-samples", type=int, default=10000)
+    a = p.parse_args()
+    run(a.seconds, a.afap_samples)
+
+
+if __name__ == "__main__":
+    main()
