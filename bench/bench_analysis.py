@@ -1,98 +1,102 @@
-"""Analysis speed: one 40-s trial (BS + RS) against real time, and a 50-trial campaign with a
-10^4-sample Monte Carlo per trial.
+"""Analysis speed on simulated-lab trial bags: one 40-s trial (bag reading + processing +
+programme) against real time, and a 50-trial campaign with a 10^4-sample Monte Carlo per
+trial spread over 2 worker processes.
 
-Run: .venv/bin/python bench/bench_analysis.py [--trials 50] [--samples 10000]
-The synthetic trials' "measured" response comes from hsi_model's MF model (no HSI), so the
-benchmark measures cost, not physics.
+Run: .venv/bin/python bench/bench_analysis.py [--trials 50] [--samples 10000] [--workers 2]
+(with the ROS environment: `source scripts/env.sh`). Bag generation is not timed.
 """
 from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 import time
+from multiprocessing import Pool
 from pathlib import Path
 
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-for pkg in ("hsi_model", "hsi_analysis"):
+for pkg in ("hsi_acquisition", "hsi_model", "hsi_analysis"):
     sys.path.insert(0, str(REPO / "ros_ws" / "src" / pkg))
 
-from hsi_model import WalkerBlock, bridge_preset, make_model  # noqa: E402
+from hsi_acquisition.sim.config import SimConfig  # noqa: E402
+from hsi_acquisition.sim.trial import SimulatedTrial  # noqa: E402
+from hsi_acquisition.sim_to_bag import write_sim_trial_bag  # noqa: E402
 
-from hsi_analysis import (ErrorModels, KdeErrorModel, ProgrammeOptions, TrialRecord,  # noqa: E402
+from hsi_analysis import (ErrorModels, KdeErrorModel, ProgrammeOptions,  # noqa: E402
                           analyze_trial, monte_carlo_inputs, run_monte_carlo)
+from hsi_analysis.bag_trial import load_trial_bag  # noqa: E402
 
-G = 9.81
+# free decay long enough that the whole trial (BS walk, decay, RS walk) lasts ~40 s
+FORTY_S = {"trial.free_decay_s": 13.4}
 
 
-def synthetic_trial(mass_kg: float, seed: int, duration_s: float = 40.0, fs: float = 500.0,
-                    preset_name: str = "monash") -> TrialRecord:
-    """A 40-s trial: lead-in, crossing at ~1.2 m/s, free decay; RS walk of the same length."""
-    rng = np.random.default_rng(seed)
-    preset = bridge_preset(preset_name)
-    pacing = 1.87 + rng.normal(0, 0.01)
-    speed = 1.2 + rng.normal(0, 0.03)
-    dlfs = np.array([0.4, 0.1, 0.06 * (1 - 0.2 * rng.random()), 0.05])
-    n = int(duration_s * fs)
-    on = int(2 * fs)
-    off = on + int(preset.span_m / speed * fs)
-    t = np.arange(n) / fs
-    k = np.arange(1, dlfs.size + 1)
-    force = mass_kg * G * (1 + np.cos(2 * np.pi * pacing * np.multiply.outer(t - t[on], k)) @ dlfs)
-    position = np.full(n, np.nan)
-    position[on:off] = speed * (t[on:off] - t[on])
-    bs_force = np.where(np.isfinite(position), force, 0.0)
-    model = make_model("MF", preset.modal_bridge(1), [preset.accelerometer_x_m], fs)
-    acc = model.step(WalkerBlock(0, fs, bs_force[:, None], position[:, None])).acceleration_m_s2[:, 0]
-    acc = acc + rng.normal(0, 0.005, n)
-    rs_force = mass_kg * G * (1 + np.cos(2 * np.pi * pacing * np.multiply.outer(t[:n // 2], k))
-                              @ np.array([0.4, 0.1, 0.06, 0.05]))
-    return TrialRecord(trial_id=f"bench{seed}", fs_hz=fs, subject_mass_kg=mass_kg,
-                       bridge_preset=preset_name, bs_force_n=bs_force, walker_position_m=position,
-                       acceleration_m_s2=acc, on_bridge_index=on, off_bridge_index=off,
-                       rs_force_n=rs_force, bs_pacing_hz=pacing, rs_pacing_hz=pacing,
-                       subject_id=f"s{seed % 10}")
+def make_bag(args: tuple[Path, int, float]) -> Path:
+    folder, seed, mass = args
+    config = SimConfig.from_params({**FORTY_S, "trial.trial_id": f"bench{seed:03d}",
+                                    "subject.mass_kg": mass, "subject.subject_id": f"s{seed % 10}"})
+    return write_sim_trial_bag(SimulatedTrial(config, seed), folder / f"bench{seed:03d}",
+                               include_truth=False)
+
+
+def _errors() -> ErrorModels:
+    rng = np.random.default_rng(1)
+    return ErrorModels(insole=KdeErrorModel.from_samples("insole", rng.normal(0.0, 0.08, 2000)),
+                       frequency=KdeErrorModel.from_samples("f", rng.normal(0.0, 0.003, 60)),
+                       damping=KdeErrorModel.from_samples("xi", rng.normal(0.0, 0.08, 60)))
+
+
+def campaign_trial(args: tuple[Path, int, int]) -> tuple[float, float, float]:
+    """(data s, reading+programme CPU s, Monte Carlo CPU s) of one bag."""
+    bag, samples, seed = args
+    options = ProgrammeOptions()
+    t0 = time.process_time()
+    loaded = load_trial_bag(bag)
+    result = analyze_trial(loaded.record, options)
+    t1 = time.process_time()
+    run_monte_carlo(monte_carlo_inputs(loaded.record, result, options), _errors(), samples,
+                    seed=seed).summary()
+    t2 = time.process_time()
+    return loaded.processing.walker.force_n.size / loaded.record.fs_hz, t1 - t0, t2 - t1
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=50)
     parser.add_argument("--samples", type=int, default=10_000)
+    parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args()
-
-    record = synthetic_trial(80.0, 0)
-    options = ProgrammeOptions()
-    analyze_trial(record, options)  # warm-up (imports, caches)
-    start = time.perf_counter()
-    result = analyze_trial(record, options)
-    one = time.perf_counter() - start
-    real = record.n_samples / record.fs_hz + record.rs_force_n.size / record.fs_hz
-    print(f"one trial: {real:.0f} s of data (BS {record.n_samples / record.fs_hz:.0f} s + RS "
-          f"{record.rs_force_n.size / record.fs_hz:.0f} s) analysed in {one:.2f} s -> "
-          f"{real / one:.1f}x real time (target >= 10x); "
-          f"{len(result.r_cm)} code models + MSMD + EMF + RS + BS simulated")
-
-    rng = np.random.default_rng(1)
-    errors = ErrorModels(insole=KdeErrorModel.from_samples("insole", rng.normal(0.0, 0.08, 2000)),
-                         frequency=KdeErrorModel.from_samples("f", rng.normal(0.0, 0.003, 60)),
-                         damping=KdeErrorModel.from_samples("xi", rng.normal(0.0, 0.08, 60)))
-    records = [synthetic_trial(50.0 + 2.0 * i, 100 + i) for i in range(args.trials)]
-    t_programme = t_mc = 0.0
-    for i, rec in enumerate(records):
-        t0 = time.perf_counter()
-        res = analyze_trial(rec, options)
+    with tempfile.TemporaryDirectory(prefix="hsi_bench_") as tmp:
+        folder = Path(tmp)
+        bag = make_bag((folder, 0, 80.0))
+        analyze_trial(load_trial_bag(bag).record)  # warm-up (imports, caches)
+        # CPU time too: on a shared machine the wall clock also measures the neighbours
+        c0, t0 = time.process_time(), time.perf_counter()
+        loaded = load_trial_bag(bag)
         t1 = time.perf_counter()
-        mc = run_monte_carlo(monte_carlo_inputs(rec, res, options), errors, args.samples, seed=i)
-        mc.summary()
-        t2 = time.perf_counter()
-        t_programme += t1 - t0
-        t_mc += t2 - t1
-    data_s = sum(r.n_samples + r.rs_force_n.size for r in records) / 500.0
-    total = t_programme + t_mc
-    print(f"campaign: {args.trials} trials ({data_s:.0f} s of data), programme {t_programme:.1f} s,"
-          f" Monte Carlo {args.samples} samples/trial {t_mc:.1f} s "
-          f"({t_mc / args.trials:.2f} s/trial), total {total:.1f} s -> {data_s / total:.1f}x real time")
+        result = analyze_trial(loaded.record)
+        c2, t2 = time.process_time(), time.perf_counter()
+        real = loaded.processing.walker.force_n.size / loaded.record.fs_hz
+        print(f"one trial bag: {real:.1f} s of data; reading+processing {t1 - t0:.2f} s, "
+              f"programme {t2 - t1:.2f} s ({len(result.r_cm)} code models + MSMD + EMF + RS + "
+              f"BS) -> {real / (t2 - t0):.1f}x real time wall, {real / (c2 - c0):.1f}x on CPU "
+              f"time (target >= 10x)")
+
+        t_gen = time.perf_counter()
+        jobs = [(folder, 100 + i, 50.0 + 2.0 * i) for i in range(args.trials)]
+        with Pool(args.workers) as pool:
+            bags = pool.map(make_bag, jobs)
+        print(f"(generated {len(bags)} bags in {time.perf_counter() - t_gen:.1f} s, not timed)")
+        t0 = time.perf_counter()
+        with Pool(args.workers) as pool:
+            rows = pool.map(campaign_trial, [(b, args.samples, i) for i, b in enumerate(bags)])
+        wall = time.perf_counter() - t0
+    data_s = sum(r[0] for r in rows)
+    print(f"campaign: {args.trials} trial bags ({data_s:.0f} s of data) on {args.workers} "
+          f"workers: wall {wall:.1f} s; per trial CPU: reading+programme {np.mean([r[1] for r in rows]):.2f}"
+          f" s, Monte Carlo {args.samples} samples {np.mean([r[2] for r in rows]):.2f} s "
+          f"-> {data_s / wall:.1f}x real time")
 
 
 if __name__ == "__main__":
