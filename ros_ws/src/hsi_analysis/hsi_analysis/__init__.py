@@ -4,6 +4,11 @@ MSMD calibration, campaign tables and reports. Pure numpy/scipy (no ROS imports)
 Modules: ``dlf``, ``metrics``, ``trial_record``, ``hsi_programme``, ``response_simulation``,
 ``identification``, ``statistics``, ``monte_carlo``, ``calibration``, ``campaign``, ``report``.
 ``report`` (matplotlib) is not imported here so the core loads without a plotting stack.
+
+From recorded trials (these import ``hsi_acquisition``'s processing core, still no rclpy):
+``bag_trial`` (bag / live messages → TrialBuffer → TrialRecord), ``trial_outputs``
+(DlfResult/HsiMetrics fields, results files, text table), ``cli_analyze`` (``hsi analyze``).
+The ROS node is ``analysis_node``.
 """
 from .calibration import (CalibrationResult, CalibrationTrial, SubjectDamping, ValidationRow,
                           calibrate_msmd, calibration_trial_from_record, optimal_subject_damping,
