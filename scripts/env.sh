@@ -8,6 +8,8 @@ export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 export RMW_IMPLEMENTATION="${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}"
 # DDS traffic never leaves this machine (SPEC.md section 3).
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# Many small numpy processes share 2 cores: multithreaded BLAS only adds contention.
+export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 # Reliable writers heartbeat every 20 ms (config/fastdds.xml) so acknowledgements are prompt.
 export FASTRTPS_DEFAULT_PROFILES_FILE="$_HSI_ROOT/config/fastdds.xml"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( ($$ % 100) + 101 ))}"

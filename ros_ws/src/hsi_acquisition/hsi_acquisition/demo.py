@@ -57,10 +57,11 @@ def launch_description(out: Path, rate: float, masses: list[float], port: int,
     return {"nodes": nodes}
 
 
-def _wait_for(paths: list[Path], timeout_s: float) -> bool:
+def _wait_for_reports(trials: list[Path], timeout_s: float) -> bool:
+    """Wait until the analysis node has written every trial's report (HTML is written last)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        if all(p.exists() for p in paths):
+        if all(any((t / "analysis").glob("*.html")) for t in trials):
             return True
         time.sleep(0.5)
     return False
@@ -138,8 +139,8 @@ def main(argv: list[str] | None = None) -> int:
             print("[demo] timed out waiting for the trials; see nodes.log", file=sys.stderr)
         trials = sorted(p for p in bags_dir.iterdir() if p.is_dir() and p.name.startswith("demo_")) \
             if bags_dir.exists() else []
-        _wait_for([t / "analysis" for t in trials], 60.0)
-        time.sleep(1.0)
+        if not _wait_for_reports(trials, 90.0):
+            print("[demo] the analysis node did not finish every report in time", file=sys.stderr)
     finally:
         code = launch.shutdown()
         log.close()

@@ -55,6 +55,15 @@ class ModelComparison:
     system_damping_ratio: float = float("nan")
 
 
+def _grow(arr: np.ndarray, size: int, fill) -> np.ndarray:
+    """arr with capacity for ``size`` elements (doubling, so appends stay O(1) amortised)."""
+    if size <= arr.size:
+        return arr
+    new = np.full(max(size, 2 * arr.size, 1024), fill, dtype=arr.dtype)
+    new[:arr.size] = arr
+    return new
+
+
 class _Series:
     """A growing signal indexed by sample index from 0. Samples that arrived as NaN (invalid)
     and samples never received (lost blocks) are left out of the metrics."""
@@ -62,46 +71,42 @@ class _Series:
     def __init__(self) -> None:
         self.values = np.zeros(0)
         self.arrived = np.zeros(0, dtype=bool)
+        self.end = 0
 
     def put(self, first_index: int, block: np.ndarray) -> None:
         end = first_index + block.size
-        if end > self.values.size:
-            grow = max(end, 2 * self.values.size)
-            self.values = np.concatenate([self.values, np.full(grow - self.values.size, np.nan)])
-            self.arrived = np.concatenate([self.arrived, np.zeros(grow - self.arrived.size, bool)])
+        self.values = _grow(self.values, end, np.nan)
+        self.arrived = _grow(self.arrived, end, False)
         self.values[first_index:end] = block
         self.arrived[first_index:end] = True
+        self.end = max(self.end, end)
 
     def known_until(self) -> int:
         """One past the last sample that has arrived (holes inside count as invalid)."""
-        idx = np.flatnonzero(self.arrived)
-        return int(idx[-1]) + 1 if idx.size else 0
-
-    def holes(self, upto: int) -> int:
-        return int(upto - np.count_nonzero(self.arrived[:upto]))
+        return self.end
 
 
 @dataclass
 class _RunningStats:
-    """Incremental max|a| and max 1-s RMS over a growing series (same windows as offline)."""
+    """Incremental max|a| and max 1-s RMS over a growing series (same windows as offline);
+    each call costs only the new samples."""
     window: int
     done: int = 0
     max_abs: float = float("nan")
     max_rms: float = float("nan")
-    csum: list = field(default_factory=lambda: [0.0])
+    csum: np.ndarray = field(default_factory=lambda: np.zeros(1))
 
     def advance(self, series: np.ndarray, upto: int) -> None:
         if upto <= self.done:
             return
         new = np.nan_to_num(series[self.done:upto], nan=0.0)  # invalid samples add nothing
-        sq = np.cumsum(np.square(new)) + self.csum[-1]
-        self.csum.extend(sq.tolist())
+        self.csum = _grow(self.csum, upto + 1, 0.0)
+        self.csum[self.done + 1:upto + 1] = np.cumsum(np.square(new)) + self.csum[self.done]
         peak = float(np.max(np.abs(new)))
         self.max_abs = peak if not np.isfinite(self.max_abs) else max(self.max_abs, peak)
-        cs = np.asarray(self.csum)
         k = np.arange(max(self.done + 1, self.window), upto + 1)
         if k.size:
-            rms = np.sqrt((cs[k] - cs[k - self.window]) / self.window)
+            rms = np.sqrt(np.maximum(self.csum[k] - self.csum[k - self.window], 0.0) / self.window)
             best = float(np.max(rms))
             self.max_rms = best if not np.isfinite(self.max_rms) else max(self.max_rms, best)
         self.done = upto
