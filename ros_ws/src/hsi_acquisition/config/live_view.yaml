@@ -12,5 +12,7 @@ live_view:
     throttle_regex: "^/hsi/raw/insole_"
     throttle_max_rate_hz: 5.0 # insole frame blocks per second and foot; 0 = all
     log_time: data            # data = trial-anchored header stamps; receive = arrival time
-    reliable: false           # best effort: the viewer never holds back the lab's writers
+    # Low-rate topics subscribed reliably; sensor blocks best effort so a slow viewer never
+    # holds back the lab's writers.
+    reliable_regex: "^/hsi/(trial|live|analysis)/|^/hsi/model/system$|^/hsi/diagnostics$"
     queue_depth: 50

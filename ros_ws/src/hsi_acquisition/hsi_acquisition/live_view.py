@@ -13,8 +13,9 @@ Parameters (ROS 2 YAML, ``config/live_view.yaml``):
   throttle_regex (str, "^/hsi/raw/insole_")  topics limited to throttle_max_rate_hz
   throttle_max_rate_hz (float, 5.0)          0 = no throttling
   log_time (str, "data")           "data" (trial-anchored header stamps) or "receive"
-  reliable (bool, false)           reliable subscriptions (default best effort: a slow viewer
-                                   must never hold back the lab's reliable writers)
+  reliable_regex (str)             topics subscribed reliably: the low-rate ones (trial, live,
+                                   analysis, model/system, diagnostics); the rest best effort,
+                                   so a slow viewer never holds back the lab's sensor writers
   queue_depth (int, 50)            subscription history depth
 """
 from __future__ import annotations
@@ -31,9 +32,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from .bag.errors import UnknownMessageType
 from .bag.types import project_typestore, ros_message_class
-from .live import ChannelSpec, DataClock, RateLimiter, SchemaError, TopicSelector, channel_spec, header_stamp_ns
+from .live import ChannelSpec, DataClock, RateLimiter, SchemaError, TopicSelector, channel_spec
 
-DEFAULT_TOPIC_REGEX = (r"^/hsi/(raw|processed|model|live|trial|analysis)/|^/hsi/diagnostics$")
+DEFAULT_TOPIC_REGEX = r"^/hsi/(raw|processed|model|live|trial|analysis)/|^/hsi/diagnostics$"
+DEFAULT_RELIABLE_REGEX = r"^/hsi/(trial|live|analysis)/|^/hsi/model/system$|^/hsi/diagnostics$"
 
 
 class LiveViewNode(Node):
@@ -43,7 +45,7 @@ class LiveViewNode(Node):
         self.selector = TopicSelector(p["topic_regex"], tuple(p["topics"]), p["exclude_regex"])
         self.limiter = RateLimiter(p["throttle_regex"], p["throttle_max_rate_hz"])
         self.clock_map = DataClock(mode=p["log_time"])
-        self.reliable = bool(p["reliable"])
+        self.reliable = TopicSelector(p["reliable_regex"])
         self.depth = int(p["queue_depth"])
         self.store = project_typestore()
         self.fox_context = foxglove.Context()  # own context: no SDK-global channels
@@ -52,7 +54,7 @@ class LiveViewNode(Node):
         self.get_logger().info(f"live view on ws://{p['host']}:{self.server.port}")
         self.channels: dict[str, tuple[foxglove.Channel, ChannelSpec]] = {}
         self._skipped: set[str] = set()
-        self.forwarded = 0
+        self.forwarded: dict[str, int] = {}
         self._discover()
         self.create_timer(float(p["discovery_period_s"]), self._discover)
 
@@ -60,7 +62,7 @@ class LiveViewNode(Node):
         defaults = {"host": "127.0.0.1", "port": 8765, "topic_regex": DEFAULT_TOPIC_REGEX,
                     "topics": [], "exclude_regex": "", "discovery_period_s": 1.0,
                     "throttle_regex": "^/hsi/raw/insole_", "throttle_max_rate_hz": 5.0,
-                    "log_time": "data", "reliable": False, "queue_depth": 50}
+                    "log_time": "data", "reliable_regex": DEFAULT_RELIABLE_REGEX, "queue_depth": 50}
         values = {}
         for name, default in defaults.items():
             # An empty list has no inferable type; say it is a string array.
@@ -97,12 +99,12 @@ class LiveViewNode(Node):
 
     def _qos(self, topic: str) -> QoSProfile:
         """Transient-local (trial info) when every publisher offers it, so a viewer opened
-        mid-trial still shows the trial; best effort unless configured otherwise."""
+        mid-trial still shows the trial; reliable for the low-rate topics, best effort else."""
         infos = self.get_publishers_info_by_topic(topic)
         latched = bool(infos) and all(
             i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos)
         # A transient-local reader must be reliable to receive the writer's history.
-        reliable = self.reliable or latched
+        reliable = self.reliable.wants(topic) or latched
         return QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=self.depth,
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
@@ -119,14 +121,16 @@ class LiveViewNode(Node):
         if not channel.has_sinks() or not self.limiter.allow(topic, now_ns):
             return
         try:
-            stamp = header_stamp_ns(data) if spec.has_header else None
-            channel.log(data, log_time=self.clock_map.log_time_ns(stamp, now_ns))
-            self.forwarded += 1
+            key = spec.prefix.read(data)
+            log_ns = self.clock_map.log_time_ns(key.trial_id, key.stamp_ns, now_ns, key.trial_start)
+            channel.log(data, log_time=log_ns)
+            self.forwarded[topic] = self.forwarded.get(topic, 0) + 1
         except Exception as exc:  # noqa: BLE001 - one bad message must not stop the view
             self.get_logger().warning(f"{topic}: message not forwarded: {exc}",
                                       throttle_duration_sec=5.0)
 
     def destroy_node(self) -> None:
+        self.get_logger().info(f"forwarded per topic: {self.forwarded}")
         self.server.stop()
         super().destroy_node()
 

@@ -5,23 +5,9 @@ Everything takes times as arguments (nanoseconds) so it is tested without clocks
 from __future__ import annotations
 
 import re
-import struct
 from dataclasses import dataclass, field
 
 NS_PER_S = 1_000_000_000
-# CDR encapsulation header: 2-byte representation id (0x0000 big end., 0x0001 little end.)
-# + 2 option bytes. A message whose first field is std_msgs/Header starts its payload with
-# builtin_interfaces/Time {int32 sec, uint32 nanosec}, 4-byte aligned right after it.
-_CDR_HEADER_BYTES = 4
-
-
-def header_stamp_ns(cdr: bytes) -> int | None:
-    """header.stamp of a CDR message whose first field is a std_msgs/Header; None if short."""
-    if len(cdr) < _CDR_HEADER_BYTES + 8:
-        return None
-    little = cdr[1] & 0x01
-    sec, nanosec = struct.unpack_from("<iI" if little else ">iI", cdr, _CDR_HEADER_BYTES)
-    return sec * NS_PER_S + nanosec
 
 
 @dataclass
@@ -75,35 +61,34 @@ class DataClock:
 
     Header stamps are data time since the trial trigger (CONTRACTS.md), not wall time, so
     they restart at 0 every trial. Forwarding them as-is would put every trial in 1970 on top
-    of each other; forwarding the receive time instead would shift model predictions (which
-    lag the measurement by the model's latency) against the measured data they predict.
-    So a trial's data time is anchored to the wall time its first stamped message arrived:
-    log time = anchor + stamp, and measured/predicted samples keep their alignment. A stamp
-    jumping back by more than ``reanchor_backwards_s`` is a new trial (or a restarted
-    source) and re-anchors so the timeline keeps going forward. Messages without a stamp
-    (zero, or no header) are placed at the latest data time seen.
+    of each other; forwarding the receive time instead would shift processed data and model
+    predictions (which lag the raw data by their processing time) against the measurement
+    they belong to. So each trial gets an anchor, the wall time its first message arrived,
+    and log time = anchor + stamp: every topic of a trial keeps its sample alignment however
+    late it arrives. A trial start (TrialInfo or the START event) re-anchors its trial, so a
+    re-run under the same trial id goes after what was shown before, never on top of it.
+    Messages without a trial (diagnostics, or trial_id "") go at the latest log time.
     ``mode="receive"`` uses the receive time for everything.
     """
     mode: str = "data"
-    reanchor_backwards_s: float = 5.0
-    anchor_ns: int | None = None
-    latest_ns: int = 0          # latest log time handed out
+    anchors_ns: dict[str, int] = field(default_factory=dict)   # trial id -> anchor
+    latest_ns: int = 0                                         # latest log time handed out
 
     def __post_init__(self) -> None:
         if self.mode not in ("data", "receive"):
             raise ValueError(f"log_time must be 'data' or 'receive', not {self.mode!r}")
 
-    def log_time_ns(self, stamp_ns: int | None, receive_ns: int) -> int:
+    def log_time_ns(self, trial_id: str, stamp_ns: int | None, receive_ns: int,
+                    trial_start: bool = False) -> int:
         if self.mode == "receive":
             return receive_ns
-        if not stamp_ns or stamp_ns < 0:
-            return self.latest_ns if self.anchor_ns is not None else receive_ns
-        if self.anchor_ns is None or self._is_new_timeline(stamp_ns):
-            # max(): a new trial never starts before anything already shown.
-            self.anchor_ns = max(receive_ns, self.latest_ns + 1) - stamp_ns
-        log_ns = self.anchor_ns + stamp_ns
+        if not trial_id or stamp_ns is None or stamp_ns < 0:
+            if not self.anchors_ns:  # no trial yet: the timeline is the wall clock
+                self.latest_ns = max(self.latest_ns, receive_ns)
+            return self.latest_ns
+        if trial_start or trial_id not in self.anchors_ns:
+            # max(): a new trial never starts before anything already handed out.
+            self.anchors_ns[trial_id] = max(receive_ns, self.latest_ns + 1) - stamp_ns
+        log_ns = self.anchors_ns[trial_id] + stamp_ns
         self.latest_ns = max(self.latest_ns, log_ns)
         return log_ns
-
-    def _is_new_timeline(self, stamp_ns: int) -> bool:
-        return self.anchor_ns + stamp_ns < self.latest_ns - self.reanchor_backwards_s * NS_PER_S

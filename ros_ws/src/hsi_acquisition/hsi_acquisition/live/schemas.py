@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 from rosbags.typesys.store import Typestore
 
-HEADER_TYPE = "std_msgs/msg/Header"
+from .cdr_prefix import PrefixLayout, prefix_layout
 
 
 class SchemaError(Exception):
@@ -22,7 +22,7 @@ class ChannelSpec:
     topic: str
     msgtype: str            # "pkg/msg/Name"
     schema_text: str        # concatenated ros2msg definition
-    has_header: bool        # first field is std_msgs/Header (stamp at a fixed CDR offset)
+    prefix: PrefixLayout    # where header stamp and trial id sit in the CDR bytes
 
     @property
     def schema_name(self) -> str:
@@ -33,7 +33,7 @@ def channel_spec(store: Typestore, topic: str, msgtype: str) -> ChannelSpec:
     if msgtype not in store.fielddefs:
         raise SchemaError(f"{topic}: type {msgtype} unknown to the typestore; build the "
                           f"workspace and source scripts/env.sh")
-    text, _md5 = store.generate_msgdef(msgtype)
-    fields = store.fielddefs[msgtype][1]
-    first_type = fields[0][1][1] if fields else None
-    return ChannelSpec(topic, msgtype, text, first_type == HEADER_TYPE)
+    # ros_version=2: ROS 2 spelling (builtin_interfaces/Time with its own MSG: section);
+    # the default ROS 1 form writes `time stamp`, which ROS 2 schema parsers reject.
+    text, _md5 = store.generate_msgdef(msgtype, ros_version=2)
+    return ChannelSpec(topic, msgtype, text, prefix_layout(store, msgtype))
