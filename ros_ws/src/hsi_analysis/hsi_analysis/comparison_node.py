@@ -5,7 +5,8 @@ predictions and tracked system properties, and the trial info/events; publishes 
 ``ComparisonMetrics`` per model on ``/hsi/live/comparison`` each time the compared data
 advance by ``publish_every_samples`` (50 samples = 10 Hz of data at 500 Hz: data time, so a
 replay gives the same messages), plus a final set at the trial end, which it also writes to
-``results_dir/<trial_id>/live_comparison.json`` when ``results_dir`` is set.
+``results_dir/<trial_id>/live_comparison.json`` when ``results_dir`` is set. The final set
+waits (up to ``end_timeout_s``) until the compared data reach the END event's index.
 """
 from __future__ import annotations
 
@@ -36,6 +37,9 @@ class ComparisonNode(Node):
         self.declare_parameter("preset", "monash")
         self.declare_parameter("publish_every_samples", 50)
         self.declare_parameter("results_dir", "")
+        self.declare_parameter("end_timeout_s", 10.0)
+        self._end_index: int | None = None
+        self._end_deadline = 0
         self.trial_id, self.preset, self.fs_hz = "", str(self.get_parameter("preset").value), 500.0
         self.every = int(self.get_parameter("publish_every_samples").value)
         self._published_upto: dict[str, int] = {}
@@ -47,6 +51,7 @@ class ComparisonNode(Node):
         self.create_subscription(SystemProperties, MODEL_SYSTEM, self._on_system, block_qos())
         self.create_subscription(TrialInfo, TRIAL_INFO, self._on_info, latched_qos())
         self.create_subscription(TrialEvent, TRIAL_EVENTS, self._on_event, block_qos())
+        self.create_timer(0.5, self._on_timer)
 
     def _new_core(self) -> LiveComparison:
         try:
@@ -71,14 +76,36 @@ class ComparisonNode(Node):
             self.trial_id = msg.trial_id or self.trial_id
             self.core = self._new_core()
         elif msg.event == TrialEvent.END:
-            results = self.core.results()
-            for r in results:
-                self._publish(r)
-            self._write_final(results)
+            # Predictions of the last blocks may still be in flight: finish when the compared
+            # data reach the end index, or after end_timeout_s of wall time at the latest.
+            self._end_index = int(msg.sample_index)
+            self._end_deadline = self.get_clock().now().nanoseconds + int(
+                float(self.get_parameter("end_timeout_s").value) * 1e9)
+            self._check_finished()
+
+    def _check_finished(self, timed_out: bool = False) -> None:
+        if self._end_index is None:
+            return
+        results = self.core.results()
+        complete = bool(results) and all(r.sample_index + 1 >= self._end_index for r in results)
+        if not (complete or timed_out):
+            return
+        if not complete:
+            self._warn(f"trial {self.trial_id}: final comparison written before every model "
+                       f"reached sample {self._end_index} (predictions missing; check the model node)")
+        for r in results:
+            self._publish(r)
+        self._write_final(results)
+        self._end_index = None
+
+    def _on_timer(self) -> None:
+        if self._end_index is not None and self.get_clock().now().nanoseconds >= self._end_deadline:
+            self._check_finished(timed_out=True)
 
     def _on_grf(self, msg: GrfBlock) -> None:
         self.core.add_measured(int(msg.first_index), msg.acceleration_filtered_m_s2)
         self._maybe_publish()
+        self._check_finished()
 
     def _on_prediction(self, msg: ModelPrediction) -> None:
         if len(msg.acceleration_m_s2) == 0:
@@ -89,6 +116,7 @@ class ComparisonNode(Node):
             self._warn(text)
         self.core.warnings.clear()
         self._maybe_publish()
+        self._check_finished()
 
     def _on_system(self, msg: SystemProperties) -> None:
         self.core.add_system(msg.model, msg.frequency_hz, msg.damping_ratio)

@@ -1,0 +1,93 @@
+"""Issue 6 end to end: `hsi demo` with every node a real process over DDS; its live
+comparison equals the same chain run offline on the recorded bag; replaying the bag
+through the live nodes reproduces the numbers; the analysis node's results are written."""
+import json
+import signal
+import subprocess
+
+import pytest
+
+from tests.ros_helpers import INSTALL, REPO, hsi_exe, ros_env, run_ok, start, stop, wait_for_text, workspace_built
+
+pytestmark = pytest.mark.skipif(not workspace_built(), reason="workspace not built: run ./hsi test")
+SRC = REPO / "ros_ws" / "src"
+
+
+def _final(path):
+    return {r["model"]: r for r in json.loads(path.read_text())["models"]}
+
+
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo")
+    env = ros_env()
+    res = subprocess.run([hsi_exe(), "demo", "--rate", "3", "--masses", "90", "--out", str(out),
+                          "--no-live-view"], env=env, capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stdout[-4000:] + res.stderr[-4000:] + \
+        (out / "nodes.log").read_text()[-4000:]
+    (bag,) = [p for p in (out / "bags").iterdir() if p.name.startswith("demo_")]
+    return out, bag, res.stdout
+
+
+def test_demo_prints_bag_summary_live_table_and_analysis(demo):
+    out, bag, stdout = demo
+    assert f"bag {bag}" in stdout
+    for text in ("live comparison", "MSMD_calibrated", "Delta_S2HI", "DLF k", "report:"):
+        assert text in stdout, text
+    assert any((bag / "analysis").glob("*.html"))
+    assert (bag / "analysis" / "results.json").exists()
+
+
+def test_live_comparison_equals_offline_chain_on_the_recorded_bag(demo):
+    from hsi_analysis.offline_live import recompute_live_comparison
+    out, bag, _ = demo
+    live = _final(out / "results" / bag.name / "live_comparison.json")
+    offline = {r.model: r for r in recompute_live_comparison(bag)}
+    assert set(live) == set(offline) == {"MF_measured", "MF_code", "MSMD_calibrated", "EMF"}
+    for model, r in offline.items():
+        for key in ("measured_max_rms_1s_m_s2", "predicted_max_rms_1s_m_s2",
+                    "measured_max_abs_m_s2", "predicted_max_abs_m_s2"):
+            assert live[model][key] == pytest.approx(getattr(r, key), rel=0.01), (model, key)
+        assert live[model]["sample_index"] == r.sample_index
+
+
+def test_live_measured_response_agrees_with_offline_analysis(demo):
+    """Causal (live) and zero-phase (offline analysis) filtering of the same narrow-band
+    response give the same peak within a few per cent."""
+    out, bag, _ = demo
+    live = _final(out / "results" / bag.name / "live_comparison.json")
+    results = json.loads((bag / "analysis" / "results.json").read_text())
+    r_m = results["r_m"] if "r_m" in results else results["result"]["r_m"]
+    a_live = live["MF_measured"]["measured_max_abs_m_s2"]
+    assert a_live == pytest.approx(r_m, rel=0.05)
+
+
+def test_replaying_the_bag_through_the_live_nodes_reproduces_the_numbers(demo, tmp_path):
+    out, bag, _ = demo
+    env = ros_env()
+    exe = INSTALL
+    results = tmp_path / "results"
+    procs = [
+        start([str(exe / "hsi_acquisition/lib/hsi_acquisition/processing_node"), "--ros-args",
+               "--params-file", str(SRC / "hsi_acquisition/config/processing.yaml")], env,
+              tmp_path / "proc.log"),
+        start([str(exe / "hsi_model/lib/hsi_model/model_node"), "--ros-args", "--params-file",
+               str(SRC / "hsi_model/config/model_node.yaml")], env, tmp_path / "model.log"),
+        start([str(exe / "hsi_analysis/lib/hsi_analysis/comparison_node"), "--ros-args", "-p",
+               f"results_dir:={results}"], env, tmp_path / "cmp.log"),
+    ]
+    raw = ["/hsi/raw/load_cells", "/hsi/raw/force_plate", "/hsi/raw/accelerometers",
+           "/hsi/raw/trigger", "/hsi/raw/insole_left", "/hsi/raw/insole_right",
+           "/hsi/trial/info", "/hsi/trial/events"]
+    try:
+        run_ok([hsi_exe(), "replay", str(bag), "--rate", "3", "--topics", *raw,
+                "--wait-subscribers", "1", "--quiet"], env, timeout=300)
+        wait_for_text(tmp_path / "cmp.log", "final comparison written", timeout=60)
+    finally:
+        for p in procs:
+            stop(p, signal.SIGINT)
+    replayed = _final(results / bag.name / "live_comparison.json")
+    live = _final(out / "results" / bag.name / "live_comparison.json")
+    for model in live:
+        for key in ("measured_max_rms_1s_m_s2", "predicted_max_rms_1s_m_s2", "relative_error"):
+            assert replayed[model][key] == pytest.approx(live[model][key], rel=1e-9, abs=1e-12)
