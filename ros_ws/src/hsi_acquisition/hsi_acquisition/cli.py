@@ -128,10 +128,26 @@ def main(argv: list[str] | None = None) -> int:
     return _guard(args.command, lambda: args.func(args))
 
 
+def _user_errors() -> tuple[type[BaseException], ...]:
+    """Each package's own error base: bad input the user can fix, printed as one line."""
+    bases: list[type[BaseException]] = [BagError]
+    for module, name in (("hsi_acquisition.drivers.errors", "DriverError"),
+                         ("hsi_acquisition.sim.errors", "SimError"),
+                         ("hsi_acquisition.processing.errors", "ProcessingError"),
+                         ("hsi_model.errors", "ModelError"),
+                         ("hsi_analysis.errors", "AnalysisError")):
+        try:
+            import importlib
+            bases.append(getattr(importlib.import_module(module), name))
+        except (ImportError, AttributeError):
+            pass
+    return tuple(bases)
+
+
 def _guard(command: str, call) -> int:
     try:
         return int(call() or 0)
-    except BagError as exc:
+    except _user_errors() as exc:
         print(f"hsi {command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
