@@ -27,7 +27,8 @@ def processing_config(info, inertial_mass_kg=610.0):
 
 @pytest.fixture(scope="module")
 def simulated():
-    trial = sim.SimulatedTrial(sim.SimConfig(), seed=1)
+    # approach 3.3 m puts one whole step on the force plate (at y = -0.2 m, thesis 5.2.2)
+    trial = sim.SimulatedTrial(sim.SimConfig.from_params({"trial.approach_m": 3.3}), seed=1)
     return trial, sim.record_trial(trial, block_size=500)
 
 
@@ -133,7 +134,7 @@ def test_streaming_matches_offline_on_the_simulated_trial(simulated):
     assert [p for o in outs for p in o.plate_steps]
 
 
-@pytest.mark.parametrize("approach_m", [2.5, 2.82, 2.9])
+@pytest.mark.parametrize("approach_m", [3.0, 3.1, 3.3])
 def test_force_plate_full_contact_check(approach_m):
     trial = sim.SimulatedTrial(sim.SimConfig.from_params({"trial.approach_m": approach_m, "trial.free_decay_s": 1.0}), seed=0)
     rec = sim.record_trial(trial, block_size=1000)
