@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from .ros.spin import spin_node
 
 from hsi_model.errors import PresetError
 from hsi_msgs.msg import Footstep, GrfBlock, InsoleFrameBlock, SampleBlock, TrialEvent, TrialInfo, WalkerState
@@ -167,12 +167,5 @@ class ProcessingNode(Node):
 def main(args=None) -> int:
     rclpy.init(args=args)
     node = ProcessingNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    spin_node(node)
     return 0

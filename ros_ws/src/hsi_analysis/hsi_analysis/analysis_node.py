@@ -24,8 +24,8 @@ from pathlib import Path
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from hsi_acquisition.ros.spin import spin_node
 
 from hsi_acquisition.messages import fill_message
 from hsi_acquisition.ros.qos import block_qos, latched_qos
@@ -162,12 +162,5 @@ class AnalysisNode(Node):
 def main(args=None) -> int:
     rclpy.init(args=args)
     node = AnalysisNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    spin_node(node)
     return 0

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from hsi_acquisition.ros.spin import spin_node
 
 from hsi_acquisition.messages import data_stamp, fill_message
 from hsi_acquisition.processing.acceleration import CausalFilter, design_filter
@@ -123,10 +123,10 @@ class ComparisonNode(Node):
 
     def _maybe_publish(self) -> None:
         for model in self.core.models():
+            if self.core.compared_until(model) - self._published_upto.get(model, 0) < self.every:
+                continue  # not due: skip computing the metrics
             r = self.core.result(model)
-            if r is None:
-                continue
-            if r.sample_index + 1 - self._published_upto.get(model, 0) >= self.every:
+            if r is not None:
                 self._publish(r)
 
     def _publish(self, r: ModelComparison) -> None:
@@ -160,12 +160,5 @@ class ComparisonNode(Node):
 def main(args=None) -> int:
     rclpy.init(args=args)
     node = ComparisonNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    spin_node(node)
     return 0

@@ -164,6 +164,10 @@ class LiveComparison:
     def models(self) -> list[str]:
         return sorted(self._predicted)
 
+    def compared_until(self, model: str) -> int:
+        """One past the last sample both measured and ``model`` have reached (cheap)."""
+        return min(self._measured.known_until(), self._predicted[model].known_until())
+
     def results(self) -> list[ModelComparison]:
         out = []
         for model in self.models():

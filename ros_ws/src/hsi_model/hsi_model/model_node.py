@@ -19,8 +19,8 @@ import re
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from hsi_acquisition.ros.spin import spin_node
 
 from hsi_acquisition import messages as m
 from hsi_acquisition.ros.qos import block_qos, latched_qos
@@ -136,14 +136,7 @@ class ModelNode(Node):
 def main(args=None) -> int:
     rclpy.init(args=args)
     node = ModelNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    spin_node(node)
     return 0
 
 
