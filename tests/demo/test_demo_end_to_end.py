@@ -7,7 +7,8 @@ import subprocess
 
 import pytest
 
-from tests.ros_helpers import INSTALL, REPO, hsi_exe, ros_env, run_ok, start, stop, wait_for_text, workspace_built
+from tests.ros_helpers import (INSTALL, REPO, hsi_exe, python_module, ros_env, run_ok, start, stop,
+                               wait_for_text, workspace_built)
 
 pytestmark = pytest.mark.skipif(not workspace_built(), reason="workspace not built: run ./hsi test")
 SRC = REPO / "ros_ws" / "src"
@@ -80,6 +81,10 @@ def test_replaying_the_bag_through_the_live_nodes_reproduces_the_numbers(demo, t
            "/hsi/raw/trigger", "/hsi/raw/insole_left", "/hsi/raw/insole_right",
            "/hsi/trial/info", "/hsi/trial/events"]
     try:
+        # the whole chain connected (processing -> model -> comparison) before streaming
+        run_ok(python_module("tests.nodes.wait_graph", "/hsi/processed/grf=1:2",
+                             "/hsi/processed/walker=1:1", "/hsi/model/predictions=1:1",
+                             "/hsi/trial/events=0:3", "/hsi/raw/load_cells=0:1"), env, timeout=90)
         run_ok([hsi_exe(), "replay", str(bag), "--rate", "3", "--topics", *raw,
                 "--wait-subscribers", "1", "--quiet"], env, timeout=300)
         wait_for_text(tmp_path / "cmp.log", "final comparison written", timeout=60)
