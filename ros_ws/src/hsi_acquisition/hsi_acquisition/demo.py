@@ -47,7 +47,10 @@ def launch_description(out: Path, rate: float, masses: list[float], port: int,
          "ros_args": ["-p", f"bag_dir:={bags}", "-p", f"results_dir:={results}"]},
         {"name": "sim_lab", "package": "hsi_acquisition", "executable": "sim_node",
          "parameters": [str(_package_config("hsi_acquisition", "sim_monash.yaml"))],
-         "ros_args": ["-p", f"rate:={rate}", "-p", "wait_for_subscribers:=3",
+         # raw topics: processing, recorder, analysis (+ live view); trial events: those and
+         # the model and comparison nodes
+         "ros_args": ["-p", f"rate:={rate}", "-p", f"wait_for_subscribers:={4 if live_view else 3}",
+                      "-p", f"wait_for_event_subscribers:={6 if live_view else 5}",
                       "-p", f"subject_masses_kg:={[float(m) for m in masses]}",
                       "-p", "trial_prefix:=demo_monash", "-p", "start_delay_s:=2.0"]},
     ]
@@ -130,9 +133,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         expected_s = len(args.masses) * 45.0 / rate + 30.0
         deadline = time.monotonic() + expected_s + 120.0
+        sim_done_at = None
         while time.monotonic() < deadline:
-            rec = launch.procs["recorder"].poll()
-            if rec is not None:
+            if launch.procs["recorder"].poll() is not None:
+                break
+            if sim_done_at is None and launch.procs["sim_lab"].poll() is not None:
+                sim_done_at = time.monotonic()
+            if sim_done_at is not None and time.monotonic() - sim_done_at > 20.0:
+                print("[demo] the recorder did not close every trial; see nodes.log", file=sys.stderr)
                 break
             time.sleep(0.5)
         else:

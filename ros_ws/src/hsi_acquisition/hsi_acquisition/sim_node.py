@@ -29,7 +29,7 @@ from .sim.config import SimConfig
 from .sim.errors import SimError
 from .sim.trial import SimulatedTrial
 from .sim_publishing import INSOLE_BLOCK, SAMPLE_BLOCK, TRIAL_EVENT_MSG, TRIAL_INFO_MSG, SimMessageBuilder
-from .topics import DIAGNOSTICS
+from .topics import DIAGNOSTICS, TRIAL_EVENTS
 
 SIM_SECTIONS = ("bridge", "subject", "interaction", "trial", "insole", "noise", "lab")
 CLASSES = {SAMPLE_BLOCK: SampleBlock, INSOLE_BLOCK: InsoleFrameBlock,
@@ -51,7 +51,7 @@ class SimNode(Node):
                          automatically_declare_parameters_from_overrides=True)
         own = {"rate": 1.0, "seed": 1, "subject_masses_kg": Parameter.Type.DOUBLE_ARRAY,
                "trial_prefix": "", "start_delay_s": 1.0, "between_trials_s": 2.0,
-               "wait_for_subscribers": 0, "publish_truth": True, "autostart": True,
+               "wait_for_subscribers": 0, "wait_for_event_subscribers": 0, "publish_truth": True, "autostart": True,
                "exit_when_done": True}
         for name, default in own.items():
             if not self.has_parameter(name):
@@ -204,14 +204,22 @@ class SimNode(Node):
         self.get_logger().info(f"trial {plan.trial_id} finished: {sent} messages")
 
     def _wait_for_subscribers(self) -> None:
+        """Hold the trial until ``wait_for_subscribers`` subscriptions match every raw topic and
+        ``wait_for_event_subscribers`` match the trial events (a START nobody heard would
+        leave the recorder without its trial bag)."""
         wanted = int(self.get_parameter("wait_for_subscribers").value)
-        if wanted <= 0:
+        wanted_events = int(self.get_parameter("wait_for_event_subscribers").value)
+        if wanted <= 0 and wanted_events <= 0:
             return
-        raw = [p for t, p in self.pubs.items() if t.startswith("/hsi/raw/")]
+        need = [(p, wanted) for t, p in self.pubs.items() if t.startswith("/hsi/raw/")]
+        if TRIAL_EVENTS in self.pubs:
+            need.append((self.pubs[TRIAL_EVENTS], max(wanted, wanted_events)))
         deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline and any(p.get_subscription_count() < wanted for p in raw):
+        while time.monotonic() < deadline and any(p.get_subscription_count() < n for p, n in need):
             time.sleep(0.05)
-        time.sleep(0.2)
+        if time.monotonic() >= deadline:
+            self._warn("not every subscriber matched within 30 s; starting the trial anyway")
+        time.sleep(0.5)
 
     def _wait_acked(self) -> None:
         for pub in self.pubs.values():

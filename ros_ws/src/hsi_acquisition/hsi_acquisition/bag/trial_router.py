@@ -5,7 +5,9 @@ closes whatever bag is open and opens a bag named after the trial; the trial-end
 written and the bag closed after a short grace period (messages of other topics that were
 in flight when the event arrived still belong to the trial). Messages outside any trial go
 to a run bag opened on first use. The latest trial-info message is copied into each new
-trial bag and its fields into the bag's ``custom_data``.
+trial bag and its fields into the bag's ``custom_data``. A trial-info that arrives while no
+bag is open is held for its trial's bag rather than opening a run bag of its own; if no
+trial claims it, it goes into the run bag (at the latest on close), so nothing is dropped.
 """
 from __future__ import annotations
 
@@ -61,6 +63,7 @@ class TrialRouter:
         self._close_at_ns: int | None = None
         self._last_flush_ns = 0
         self._latest_info: tuple[str, str, int, bytes, object] | None = None
+        self._held_info: tuple[str, str, int, bytes] | None = None
         self._qos: dict[str, list] = {}
         self.closed: list[ClosedBag] = []
         self.trials_finished = 0
@@ -74,6 +77,11 @@ class TrialRouter:
         now_ns = time.monotonic_ns() if now_ns is None else now_ns
         if msgtype == TRIAL_INFO_TYPE and topic == self.info_topic:
             self._on_trial_info(topic, msgtype, timestamp_ns, data)
+            if self._bag is None:
+                if self._held_info is None:
+                    self._held_info = (topic, msgtype, timestamp_ns, data)
+                    return
+                self._release_held_info()
         if msgtype == TRIAL_EVENT_TYPE and topic == self.events_topic:
             event = self._store.deserialize_cdr(data, msgtype)
             if event.event == EVENT_START:
@@ -96,6 +104,7 @@ class TrialRouter:
             self._last_flush_ns = now_ns
 
     def close(self) -> None:
+        self._release_held_info()
         self._close_bag()
 
     @property
@@ -103,6 +112,16 @@ class TrialRouter:
         return self._bag
 
     # -- internals ---------------------------------------------------------------------
+    def _release_held_info(self) -> None:
+        """Write a held trial-info that no trial bag took into the run bag."""
+        held, self._held_info = self._held_info, None
+        if held is not None:
+            self._write(*held)
+
+    def _info_bytes_for(self, trial_id: str) -> bytes | None:
+        latest = self._latest_info
+        return latest[3] if latest is not None and latest[4].trial_id == trial_id else None
+
     def _on_trial_info(self, topic, msgtype, timestamp_ns, data) -> None:
         info = self._store.deserialize_cdr(data, msgtype)
         self._latest_info = (topic, msgtype, timestamp_ns, data, info)
@@ -119,6 +138,10 @@ class TrialRouter:
         return path
 
     def _open_bag(self, name: str, trial_id: str) -> None:
+        if trial_id and self._held_info is not None and self._held_info[3] != self._info_bytes_for(trial_id):
+            # held info of another trial: it belongs in a run bag, not in this trial's
+            self._release_held_info()
+            self._close_bag()
         path = self._unique_path(name)
         custom = {"hsi.recorder": "hsi record", "hsi.bag_kind": "trial" if trial_id else "run"}
         info_msg = None
@@ -131,11 +154,14 @@ class TrialRouter:
         if self._on_open:
             self._on_open(path)
         if info_msg is not None:
+            if self._held_info is not None and self._held_info[3] == info_msg[3]:
+                self._held_info = None
             self._write(*info_msg[:4])
 
     def _write(self, topic, msgtype, timestamp_ns, data) -> None:
         if self._bag is None:
             self._open_bag(safe_bag_name(self._run_name), "")
+            self._release_held_info()
         if not self._bag.has_topic(topic):
             self._bag.add_topic(topic, msgtype, self._qos.get(topic))
         self._bag.write(topic, timestamp_ns, data)
