@@ -85,8 +85,10 @@ def test_replaying_the_bag_through_the_live_nodes_reproduces_the_numbers(demo, t
         run_ok(python_module("tests.nodes.wait_graph", "/hsi/processed/grf=1:2",
                              "/hsi/processed/walker=1:1", "/hsi/model/predictions=1:1",
                              "/hsi/trial/events=0:3", "/hsi/raw/load_cells=0:1"), env, timeout=90)
+        # processing, model and comparison must all hear the trial info and events
         run_ok([hsi_exe(), "replay", str(bag), "--rate", "3", "--topics", *raw,
-                "--wait-subscribers", "1", "--quiet"], env, timeout=300)
+                "--wait-subscribers", "1", "/hsi/trial/info=3", "/hsi/trial/events=3",
+                "--quiet"], env, timeout=300)
         wait_for_text(tmp_path / "cmp.log", "final comparison written", timeout=60)
     finally:
         for p in procs:

@@ -67,3 +67,22 @@ def test_loop_repeats_the_bag_until_stopped(small_bag, tmp_path):
     stop(rep, signal.SIGINT)
     got = [h for _, h in _received(out)]
     assert len(got) == 450 and got[:200] == got[200:400]  # the bag, then the bag again
+
+
+def test_subscriber_wait_spec_parses_counts_and_topic_counts():
+    import argparse
+
+    from hsi_acquisition.cli import parse_subscriber_wait
+    assert parse_subscriber_wait([]) == (0, {})
+    assert parse_subscriber_wait(["1", "/hsi/trial/events=3", "/hsi/trial/info=2"]) == \
+        (1, {"/hsi/trial/events": 3, "/hsi/trial/info": 2})
+    for bad in ("x", "/hsi/trial/events=", "=3", "/a=-1"):
+        with pytest.raises(argparse.ArgumentTypeError, match="TOPIC=COUNT"):
+            parse_subscriber_wait([bad])
+
+
+def test_replay_rejects_a_malformed_wait_spec(small_bag):
+    import subprocess
+    res = subprocess.run([hsi_exe(), "replay", str(small_bag), "--wait-subscribers", "three"],
+                         env=ros_env(), capture_output=True, text=True, timeout=60)
+    assert res.returncode == 2 and "TOPIC=COUNT" in res.stderr and "Traceback" not in res.stderr

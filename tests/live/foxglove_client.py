@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import re
 import struct
 from dataclasses import dataclass, field
 
@@ -28,6 +29,7 @@ async def collect(url: str, topics: set[str], until, timeout_s: float) -> Receiv
     """Receive until ``until(received)`` is true or ``timeout_s`` passes."""
     out = Received()
     sub_topic: dict[int, str] = {}
+    retries: dict[int, int] = {}
     loop = asyncio.get_running_loop()
     deadline = loop.time() + timeout_s
     async with websockets.connect(url, subprotocols=[SUBPROTOCOL], max_size=None) as ws:
@@ -54,4 +56,14 @@ async def collect(url: str, topics: set[str], until, timeout_s: float) -> Receiv
                         subs.append({"id": ch["id"], "channelId": ch["id"]})
                 if subs:
                     await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
+            elif op["op"] == "status":
+                # the server can advertise a channel a moment before it accepts subscriptions
+                # to it (a race in the SDK's websocket server seen here under load): retry
+                unknown = re.search(r"unknown channel(?: id)?: (\d+)", op.get("message", ""), re.I)
+                cid = int(unknown.group(1)) if unknown else None
+                if cid in sub_topic and retries.get(cid, 0) < 10:
+                    retries[cid] = retries.get(cid, 0) + 1
+                    await asyncio.sleep(0.1)
+                    await ws.send(json.dumps({"op": "subscribe",
+                                              "subscriptions": [{"id": cid, "channelId": cid}]}))
     return out

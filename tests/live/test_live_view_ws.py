@@ -49,8 +49,10 @@ def session(tmp_path_factory):
                      str(CONFIG / "sim_monash.yaml"), "-p", "rate:=5.0",
                      "-p", "wait_for_subscribers:=2"], env, tmp / "sim.log")
         procs.append(sim)
+        t0 = time.monotonic()
         got = asyncio.run(collect(f"ws://127.0.0.1:{port}", WANTED,
                                   until=_after_exit(sim, drain_s=2.0), timeout_s=120))
+        got.wall_s = time.monotonic() - t0
         got.view_log = (tmp / "view.log").read_text()
         print({t: len(v) for t, v in got.messages.items()})
         yield got
@@ -142,9 +144,11 @@ def test_log_time_is_trial_anchored_data_time(session):
 def test_insole_blocks_throttled(session):
     decode = _decoder(session.channel("/hsi/raw/insole_left"))
     msgs = [decode(raw) for _, raw in session.messages["/hsi/raw/insole_left"]]
-    # 7 s of wall time at <= 5 blocks/s (config) instead of 1750 blocks
-    print(f"{len(msgs)} insole blocks forwarded")
-    assert 3 <= len(msgs) <= 60
+    # at most 5 blocks/s (config) over the session's wall time (~7 s on a quiet machine,
+    # longer when the simulator cannot keep its 5x pace), instead of 1750 blocks
+    print(f"{len(msgs)} insole blocks forwarded in {session.wall_s:.1f} s")
+    assert 3 <= len(msgs) <= 5.0 * session.wall_s + 2
+    assert len(msgs) < 1750 / 10
     m = msgs[0]
     assert (m.rows, m.cols) == (60, 16) and len(m.data) == m.rows * m.cols * m.n_frames
 

@@ -57,7 +57,8 @@ def test_monitor_screen_on_a_tty(tmp_path):
         def walking(text: str) -> bool:
             screen = _last_screen(text)
             return bool(re.search(r"walker x = +\d+\.\d\d m of 8\.70 m  on bridge", screen)
-                        and re.search(r"pacing 1\.\d{3} Hz", screen) and "MF_code" in screen)
+                        and re.search(r"pacing 1\.\d{3} Hz", screen)
+                        and "MF_code" in screen and "MSMD_calibrated" in screen)
 
         raw = _read_pty(master, monitor, 120, walking)
         assert "\x1b[H" in raw and "\x1b[2J" in raw, "no in-place redraw on a TTY"

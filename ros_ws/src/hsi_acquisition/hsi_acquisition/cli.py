@@ -36,11 +36,18 @@ def _add_replay(sub) -> None:
     p.add_argument("--loop", action="store_true")
     p.add_argument("--start-offset", type=float, default=0.0, help="seconds to skip")
     p.add_argument("--topics", nargs="*", default=[], help="topics to replay (default: all)")
-    p.add_argument("--wait-subscribers", type=int, default=0,
-                   help="wait for this many subscribers on every topic before streaming")
+    p.add_argument("--wait-subscribers", nargs="+", default=[], metavar="N|TOPIC=N",
+                   type=_subscriber_wait_item,
+                   help="before streaming, wait for N subscribers on every topic and/or "
+                        "TOPIC=N on a topic (e.g. 1 /hsi/trial/events=3)")
     p.add_argument("--wait-timeout", type=float, default=10.0)
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_replay)
+
+
+def _subscriber_wait_item(item: str) -> str:
+    parse_subscriber_wait([item])  # raises argparse's error with the expected form
+    return item
 
 
 def _add_info(sub) -> None:
@@ -74,7 +81,24 @@ def _cmd_record(args) -> int:
 
 def _cmd_replay(args) -> int:
     from .ros.replayer_node import run
+    args.wait_minimum, args.wait_per_topic = parse_subscriber_wait(args.wait_subscribers)
     return run(args)
+
+
+def parse_subscriber_wait(items: list[str]) -> tuple[int, dict[str, int]]:
+    """``["1", "/hsi/trial/events=3"]`` → (1, {"/hsi/trial/events": 3})."""
+    minimum, per_topic = 0, {}
+    for item in items:
+        topic, sep, count = item.rpartition("=")
+        if not count.isdigit() or (sep and not topic):
+            raise argparse.ArgumentTypeError(
+                f"{item!r} is neither a count nor TOPIC=COUNT (e.g. 1 or /hsi/trial/events=3)")
+        if sep:
+            per_topic[topic] = int(count)
+        else:
+            minimum = int(count)
+    return minimum, per_topic
+
 
 
 def _cmd_info(args) -> int:

@@ -60,11 +60,15 @@ def launch_description(out: Path, rate: float, masses: list[float], port: int,
     return {"nodes": nodes}
 
 
-def _wait_for_reports(trials: list[Path], timeout_s: float) -> bool:
-    """Wait until the analysis node has written every trial's report (HTML is written last)."""
+def _wait_for_reports(trials: list[Path], results: Path, timeout_s: float) -> bool:
+    """Wait until the analysis node has written every trial's report (HTML is written last)
+    and the comparison node every trial's final live comparison (it may still be working
+    through the trial's last blocks when the recorder has closed the bag)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
-        if all(any((t / "analysis").glob("*.html")) for t in trials):
+        if all(any((t / "analysis").glob("*.html")) and (results / t.name / "live_comparison.json").exists()
+               for t in trials):
+            time.sleep(1.0)  # let the nodes finish logging before they are stopped
             return True
         time.sleep(0.5)
     return False
@@ -147,8 +151,9 @@ def main(argv: list[str] | None = None) -> int:
             print("[demo] timed out waiting for the trials; see nodes.log", file=sys.stderr)
         trials = sorted(p for p in bags_dir.iterdir() if p.is_dir() and p.name.startswith("demo_")) \
             if bags_dir.exists() else []
-        if not _wait_for_reports(trials, 90.0):
-            print("[demo] the analysis node did not finish every report in time", file=sys.stderr)
+        if not _wait_for_reports(trials, out / "results", 90.0):
+            print("[demo] the analysis or comparison node did not finish every trial in time",
+                  file=sys.stderr)
     finally:
         code = launch.shutdown()
         log.close()

@@ -7,4 +7,4 @@ analysis:
     force_model: "continuous"        # or "discrete" (insole footfalls, thesis eq 6.17)
     amplitude_dependent: true        # cycle-by-cycle xi(a), f(a) from the free decay (6.5.1)
     write_report: true               # PNG + HTML besides JSON/CSV
-    end_timeout_s: 5.0               # wait for blocks still in flight after the END event, s
+    end_timeout_s: 5.0               # after END: analyse once no block arrived for this long, s

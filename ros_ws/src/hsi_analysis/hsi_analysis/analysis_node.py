@@ -14,8 +14,8 @@ Parameters (ROS 2 YAML, ``config/analysis.yaml``):
   force_model (str, "continuous")        or "discrete" (insole footfalls, thesis eq 6.17)
   amplitude_dependent (bool, true)       cycle-by-cycle ξ(a), f(a) (thesis 6.5.1)
   write_report (bool, true)              PNG + HTML besides JSON/CSV
-  end_timeout_s (float, 5.0)   after END, wait at most this long (wall time) for blocks
-                               still in flight on other topics before analysing
+  end_timeout_s (float, 5.0)   after END, wait for blocks still in flight on other topics;
+                               analyse anyway once this long (wall time) passed with none
 """
 from __future__ import annotations
 
@@ -102,6 +102,8 @@ class AnalysisNode(Node):
         trial_id = str(msg.trial_id)
         if not trial_id:
             return  # no trial running: nothing to analyse
+        if trial_id in self._ended:
+            self._ended[trial_id] = time.monotonic()  # still arriving: the wait restarts
         try:
             add_message(self._buffer(trial_id), topic, msg)
         except Exception as exc:  # noqa: BLE001 - one bad message must not stop the node
@@ -116,8 +118,8 @@ class AnalysisNode(Node):
             if missing and time.monotonic() - ended < timeout:
                 continue  # blocks of other topics may still be in flight
             if missing:
-                self._warn(f"trial {trial_id}: {missing} incomplete {timeout} s after END; "
-                           "analysing what arrived")
+                self._warn(f"trial {trial_id}: {missing} incomplete, nothing new for {timeout} s "
+                           "after END; analysing what arrived")
             del self._ended[trial_id], self.buffers[trial_id]
             self._analyse(buffer)
 

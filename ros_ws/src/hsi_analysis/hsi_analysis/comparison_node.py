@@ -6,7 +6,7 @@ predictions and tracked system properties, and the trial info/events; publishes 
 advance by ``publish_every_samples`` (50 samples = 10 Hz of data at 500 Hz: data time, so a
 replay gives the same messages), plus a final set at the trial end, which it also writes to
 ``results_dir/<trial_id>/live_comparison.json`` when ``results_dir`` is set. The final set
-waits (up to ``end_timeout_s``) until the compared data reach the END event's index.
+waits until the compared data reach the END event's index (or ``end_timeout_s`` passes with no new data).
 """
 from __future__ import annotations
 
@@ -76,12 +76,16 @@ class ComparisonNode(Node):
             self.trial_id = msg.trial_id or self.trial_id
             self.core = self._new_core()
         elif msg.event == TrialEvent.END:
-            # Predictions of the last blocks may still be in flight: finish when the compared
-            # data reach the end index, or after end_timeout_s of wall time at the latest.
+            # Predictions of the last blocks may still be in flight (a loaded machine can
+            # leave the chain seconds behind): finish when the compared data reach the end
+            # index, or once end_timeout_s of wall time passed with no new data at all.
             self._end_index = int(msg.sample_index)
-            self._end_deadline = self.get_clock().now().nanoseconds + int(
-                float(self.get_parameter("end_timeout_s").value) * 1e9)
+            self._extend_end_deadline()
             self._check_finished()
+
+    def _extend_end_deadline(self) -> None:
+        self._end_deadline = self.get_clock().now().nanoseconds + int(
+            float(self.get_parameter("end_timeout_s").value) * 1e9)
 
     def _check_finished(self, timed_out: bool = False) -> None:
         if self._end_index is None:
@@ -105,6 +109,8 @@ class ComparisonNode(Node):
     def _on_grf(self, msg: GrfBlock) -> None:
         self.core.add_measured(int(msg.first_index), msg.acceleration_filtered_m_s2)
         self._maybe_publish()
+        if self._end_index is not None:
+            self._extend_end_deadline()
         self._check_finished()
 
     def _on_prediction(self, msg: ModelPrediction) -> None:
@@ -116,6 +122,8 @@ class ComparisonNode(Node):
             self._warn(text)
         self.core.warnings.clear()
         self._maybe_publish()
+        if self._end_index is not None:
+            self._extend_end_deadline()
         self._check_finished()
 
     def _on_system(self, msg: SystemProperties) -> None:
@@ -145,7 +153,10 @@ class ComparisonNode(Node):
             out.parent.mkdir(parents=True, exist_ok=True)
             rows = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                      for k, v in asdict(r).items()} for r in results]
-            out.write_text(json.dumps({"trial_id": self.trial_id, "models": rows}, indent=2))
+            # written beside and renamed: whoever waits for the file never reads half of it
+            part = out.with_suffix(".json.part")
+            part.write_text(json.dumps({"trial_id": self.trial_id, "models": rows}, indent=2))
+            part.replace(out)
             self.get_logger().info(f"final comparison written to {out}")
         except OSError as exc:
             self._warn(f"cannot write {out}: {exc.strerror}; check results_dir")

@@ -37,11 +37,14 @@ class ReplayerNode(Node):
         }
         self.clock_pub = self.create_publisher(Clock, CLOCK, QoSProfile(depth=100))
 
-    def wait_for_subscribers(self, minimum: int, timeout_s: float) -> bool:
-        """Wait until every data topic has ``minimum`` matched subscriptions."""
+    def wait_for_subscribers(self, minimum: int, timeout_s: float,
+                             per_topic: dict[str, int] | None = None) -> bool:
+        """Wait until every data topic has ``minimum`` matched subscriptions and each topic of
+        ``per_topic`` its own count."""
+        need = {t: max(minimum, (per_topic or {}).get(t, 0)) for t in self.publishers_by_topic}
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            if all(p.get_subscription_count() >= minimum for p in self.publishers_by_topic.values()):
+            if all(self.publishers_by_topic[t].get_subscription_count() >= n for t, n in need.items()):
                 return True
             time.sleep(0.05)
         return False
@@ -66,11 +69,12 @@ def run(args) -> int:
                 node = ReplayerNode(selected)
             except UnknownMessageType as exc:
                 raise UnknownMessageType(f"{bag.path}: {exc}") from None
-            if args.wait_subscribers > 0 and not node.wait_for_subscribers(
-                    args.wait_subscribers, args.wait_timeout):
-                print(f"[replay] warning: not every topic has {args.wait_subscribers} "
-                      f"subscriber(s) after {args.wait_timeout} s; replaying anyway",
-                      file=sys.stderr)
+            minimum, per_topic = args.wait_minimum, args.wait_per_topic
+            if (minimum > 0 or per_topic) and not node.wait_for_subscribers(
+                    minimum, args.wait_timeout, per_topic):
+                print(f"[replay] warning: not every topic has the subscribers asked for "
+                      f"({' '.join(args.wait_subscribers)}) after {args.wait_timeout} s; "
+                      f"replaying anyway", file=sys.stderr)
             total = sum(c.msgcount for c in bag.connections if c.topic in selected)
             start_ns = bag.start_time_ns + int(args.start_offset * 1e9)
             loops = 0
