@@ -14,6 +14,8 @@ import time
 from multiprocessing import Pool
 from pathlib import Path
 
+import machine_speed  # noqa: E402  (bench/, beside this script)
+
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
@@ -62,6 +64,7 @@ def campaign_trial(args: tuple[Path, int, int]) -> tuple[float, float, float]:
 
 
 def main() -> None:
+    print(machine_speed.report(), flush=True)
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=50)
     parser.add_argument("--samples", type=int, default=10_000)

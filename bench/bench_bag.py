@@ -8,7 +8,7 @@
 2. Replay as fast as possible of that trial bag into a subscriber: x real time, zero loss.
    Target >= 20x.
 
-Run: ./hsi bench-bag  or  source scripts/env.sh && python bench/bench_bag.py
+Run: source scripts/env.sh && python bench/bench_bag.py
 """
 import os
 import random
@@ -18,6 +18,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import machine_speed  # noqa: E402  (bench/, beside this script)
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
@@ -52,6 +54,7 @@ def plain_writer_rate(msgs, out: Path) -> tuple[float, float]:
 
 
 def main() -> int:
+    print(machine_speed.report(), flush=True)
     from bench.stream_publisher import trial_stream
     from hsi_acquisition.bag.reader import BagReader
     msgs = list(trial_stream(SECONDS))

@@ -23,6 +23,8 @@ import threading
 import time
 from pathlib import Path
 
+import machine_speed  # noqa: E402  (bench/, beside this script)
+
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
@@ -194,6 +196,7 @@ def run(seconds: float, afap_samples: int) -> None:
 
 
 def main() -> None:
+    print(machine_speed.report(), flush=True)
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--seconds", type=float, default=10.0)
     p.add_argument("--afap-samples", type=int, default=10000)

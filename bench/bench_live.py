@@ -16,6 +16,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import machine_speed  # noqa: E402  (bench/, beside this script)
+
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
@@ -32,6 +34,7 @@ def cpu_seconds(pid: int) -> float:
 
 
 def main() -> int:
+    print(machine_speed.report(), flush=True)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
                ROS_DOMAIN_ID=str(random.randrange(150, 230)))
     tmp = Path(tempfile.mkdtemp(prefix="hsi_bench_live_"))

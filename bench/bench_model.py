@@ -11,6 +11,8 @@ import sys
 import time
 from pathlib import Path
 
+import machine_speed  # noqa: E402  (bench/, beside this script)
+
 # The matrices here are small (≤ 380²): BLAS threads only contend for the 2 shared cores
 # (measured: the crowd run drops from ~13x to ~1x real time under load with threads on).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
@@ -89,5 +91,6 @@ def bench_crowd(duration_s=10.0):
 
 
 if __name__ == "__main__":
+    print(machine_speed.report(), flush=True)
     bench_single()
     bench_crowd()

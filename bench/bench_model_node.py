@@ -11,6 +11,8 @@ import sys
 import time
 from pathlib import Path
 
+import machine_speed  # noqa: E402  (bench/, beside this script)
+
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
@@ -32,6 +34,7 @@ N_MODELS = 4
 
 
 def main() -> None:
+    print(machine_speed.report(), flush=True)
     env = ros_env()
     import os
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})

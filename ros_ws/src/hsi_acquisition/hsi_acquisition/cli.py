@@ -41,6 +41,8 @@ def _add_replay(sub) -> None:
                    help="before streaming, wait for N subscribers on every topic and/or "
                         "TOPIC=N on a topic (e.g. 1 /hsi/trial/events=3)")
     p.add_argument("--wait-timeout", type=float, default=10.0)
+    p.add_argument("--clock-hz", type=float, default=100.0,
+                   help="publish /clock at most this often in bag time (0: with every message)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=_cmd_replay)
 

@@ -104,6 +104,10 @@ def _play_once(node: ReplayerNode, bag: BagReader, topics: list[str], start_ns: 
     bag0 = None
     sent = 0
     clock = Clock()
+    # /clock at most every clock_period_ns of bag time (as ros2 bag play's --clock rate):
+    # one per message would double the publishing work of an as-fast-as-possible replay
+    clock_period_ns = int(1e9 / args.clock_hz) if args.clock_hz > 0 else 0
+    last_clock_ns = None
     for msg in bag.messages(topics=topics, start_ns=start_ns):
         if bag0 is None:
             bag0 = msg.timestamp_ns
@@ -112,8 +116,10 @@ def _play_once(node: ReplayerNode, bag: BagReader, topics: list[str], start_ns: 
             delay = due - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-        clock.clock.sec, clock.clock.nanosec = divmod(msg.timestamp_ns, 1_000_000_000)
-        node.clock_pub.publish(clock)
+        if last_clock_ns is None or msg.timestamp_ns - last_clock_ns >= clock_period_ns:
+            clock.clock.sec, clock.clock.nanosec = divmod(msg.timestamp_ns, 1_000_000_000)
+            node.clock_pub.publish(clock)
+            last_clock_ns = msg.timestamp_ns
         node.publishers_by_topic[msg.topic].publish(msg.data)
         sent += 1
         if rate is None and sent % ACK_EVERY == 0:
