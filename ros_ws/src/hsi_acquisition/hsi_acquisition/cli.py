@@ -102,7 +102,6 @@ def parse_subscriber_wait(items: list[str]) -> tuple[int, dict[str, int]]:
     return minimum, per_topic
 
 
-
 def _cmd_info(args) -> int:
     from .bag.info import summarize
     summary = summarize(args.bag, verify=not args.no_verify)

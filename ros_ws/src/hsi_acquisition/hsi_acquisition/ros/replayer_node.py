@@ -70,6 +70,9 @@ def run(args) -> int:
             except UnknownMessageType as exc:
                 raise UnknownMessageType(f"{bag.path}: {exc}") from None
             minimum, per_topic = args.wait_minimum, args.wait_per_topic
+            for topic in sorted(set(per_topic) - set(selected)):
+                print(f"[replay] warning: --wait-subscribers {topic}={per_topic[topic]}: "
+                      f"{topic} is not replayed from {args.bag}; ignored", file=sys.stderr)
             if (minimum > 0 or per_topic) and not node.wait_for_subscribers(
                     minimum, args.wait_timeout, per_topic):
                 print(f"[replay] warning: not every topic has the subscribers asked for "
