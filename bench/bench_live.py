@@ -76,17 +76,23 @@ def main() -> int:
     probe.wait(timeout=120)
     data = json.loads((tmp / "probe.json").read_text())
     raw = {int(k): v for k, v in data["raw"].items()}
+    starts = np.array(sorted(raw))
+
+    def published(sample_index: int) -> float | None:
+        """When the raw block holding this sample was received (any block size)."""
+        k = int(np.searchsorted(starts, sample_index, side="right")) - 1
+        return raw[int(starts[k])] if k >= 0 else None
+
     lat_pred = []
-    for key, t in data["pred"].items():
-        model, index = key.split(":")
-        if int(index) in raw:
-            lat_pred.append(t - raw[int(index)])
-    cmp_times = sorted(data["cmp"], key=lambda r: r[2])
+    for key, (t, last_index) in data["pred"].items():
+        t_raw = published(last_index)  # the prediction needs its last sample's block
+        if t_raw is not None:
+            lat_pred.append(t - t_raw)
     lat_cmp = []
-    for model, sample_index, t in cmp_times:
-        block = (sample_index // 10) * 10
-        if block in raw:
-            lat_cmp.append(t - raw[block])
+    for model, sample_index, t in sorted(data["cmp"], key=lambda r: r[2]):
+        t_raw = published(sample_index)
+        if t_raw is not None:
+            lat_cmp.append(t - t_raw)
     lp, lc = 1e3 * np.array(lat_pred), 1e3 * np.array(lat_cmp)
     print(f"trial of {wall:.1f} s wall at real time; {len(raw)} raw blocks, {len(lp)} predictions, "
           f"{len(lc)} comparison updates")

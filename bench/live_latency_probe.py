@@ -22,7 +22,8 @@ def main() -> int:
     node.create_subscription(SampleBlock, "/hsi/raw/load_cells",
                              lambda m: raw.setdefault(int(m.first_index), time.monotonic()), block_qos())
     node.create_subscription(ModelPrediction, "/hsi/model/predictions",
-                             lambda m: pred.setdefault(f"{m.model}:{m.first_index}", time.monotonic()),
+                             lambda m: pred.setdefault(f"{m.model}:{m.first_index}", (
+                                 time.monotonic(), int(m.first_index) + len(m.acceleration_m_s2) - 1)),
                              block_qos())
     node.create_subscription(ComparisonMetrics, "/hsi/live/comparison",
                              lambda m: cmp_.append((m.model, int(m.sample_index), time.monotonic())),

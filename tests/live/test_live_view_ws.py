@@ -96,7 +96,7 @@ def test_channels_advertised_with_ros2msg_schemas(session):
 def test_sample_blocks_decode_in_order(session):
     decode = _decoder(session.channel("/hsi/raw/load_cells"))
     msgs = [decode(raw) for _, raw in session.messages["/hsi/raw/load_cells"]]
-    print(f"{len(msgs)} load-cell blocks received of 1750 published, "
+    print(f"{len(msgs)} load-cell blocks received of 700 published, "
           f"first_index {msgs[0].first_index}..{msgs[-1].first_index}")
     assert len(msgs) > 100
     first = np.array([m.first_index for m in msgs])
@@ -145,10 +145,10 @@ def test_insole_blocks_throttled(session):
     decode = _decoder(session.channel("/hsi/raw/insole_left"))
     msgs = [decode(raw) for _, raw in session.messages["/hsi/raw/insole_left"]]
     # at most 5 blocks/s (config) over the session's wall time (~7 s on a quiet machine,
-    # longer when the simulator cannot keep its 5x pace), instead of 1750 blocks
+    # longer when the simulator cannot keep its 5x pace), instead of 700 blocks
     print(f"{len(msgs)} insole blocks forwarded in {session.wall_s:.1f} s")
     assert 3 <= len(msgs) <= 5.0 * session.wall_s + 2
-    assert len(msgs) < 1750 / 10
+    assert len(msgs) < 700 / 4
     m = msgs[0]
     assert (m.rows, m.cols) == (60, 16) and len(m.data) == m.rows * m.cols * m.n_frames
 

@@ -2,7 +2,7 @@
 # One CSV = one trial: `# key: value` lines, a header row `name [unit],...`, numeric rows.
 # `variable` names a column or a `# key` line. Insoles: F-Scan exports beside the CSV.
 legacy_import:
-  block_size: 10
+  block_size: 25                 # samples per block (50 ms at 500 Hz, as the simulator)
   sample_rate_hz: {variable: fs_hz}
   trial_id: {variable: trial_id}
   info:

@@ -2,7 +2,7 @@
 # One .mat file = one trial. `variable` names a MATLAB variable; `column` a column of a matrix.
 # SI value = scale * stored + offset. Constants may replace {variable: ...} anywhere.
 legacy_import:
-  block_size: 10
+  block_size: 25                 # samples per block (50 ms at 500 Hz, as the simulator)
   sample_rate_hz: {variable: fs}
   trial_id: {variable: trial_id}
   info:

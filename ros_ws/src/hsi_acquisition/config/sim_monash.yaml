@@ -22,7 +22,7 @@ sim_lab:
     trial:
       trial_id: monash_T001
       fs_hz: 500.0
-      block_size: 10
+      block_size: 25                 # samples per block, 50 ms (SPEC §2: 10–50; larger = less CPU)
       stand_before_s: 1.0
       approach_m: 3.3          # m; puts one left step fully on the force plate
       exit_m: 2.0

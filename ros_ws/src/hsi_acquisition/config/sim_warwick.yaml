@@ -19,7 +19,7 @@ sim_lab:
     trial:
       trial_id: warwick_T001
       fs_hz: 500.0
-      block_size: 10
+      block_size: 25                 # samples per block, 50 ms (SPEC §2: 10–50; larger = less CPU)
       stand_before_s: 1.0
       approach_m: 2.5
       exit_m: 2.0

@@ -31,7 +31,7 @@ from .errors import DriverError
 from .transport import DEFAULT_HOST, DEFAULT_PORT, Endpoint, StreamReceiver
 
 PARAMS = {"channel_map_file": "", "protocol": "tcp", "host": DEFAULT_HOST, "port": DEFAULT_PORT,
-          "framing": "binary", "block_size": 10, "trial_id": "daq_trial",
+          "framing": "binary", "block_size": 25, "trial_id": "daq_trial",
           "reconnect_period_s": 0.5, "settle_s": 0.3, "wait_for_subscribers": 0, "subject_id": "", "subject_mass_kg": 0.0,
           "target_pacing_hz": 0.0, "bridge_preset": "custom", "notes": ""}
 # Issues of these kinds can repeat every frame; publish at most one per this period.

@@ -129,11 +129,11 @@ class DaqStreamCore:
     Args:
         channel_map: stream columns → devices.
         framing: "binary" or "csv" (docs/daq_framing.md).
-        block_size: samples per published block (the simulator's default is 10).
+        block_size: samples per published block (the simulator's default is 25).
         trial_id: name of the first trial; later trials on the same run get ``_2``, ``_3`` ….
     """
 
-    def __init__(self, channel_map: ChannelMap, framing: str = "binary", block_size: int = 10,
+    def __init__(self, channel_map: ChannelMap, framing: str = "binary", block_size: int = 25,
                  trial_id: str = "daq_trial") -> None:
         if isinstance(block_size, bool) or int(block_size) != block_size or block_size < 1:
             raise ValueError(f"block_size must be a positive integer, got {block_size!r}")

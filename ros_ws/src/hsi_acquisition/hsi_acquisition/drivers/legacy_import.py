@@ -136,7 +136,7 @@ class ImportMapping:
 
     doc: dict
     source: str
-    block_size: int = 10
+    block_size: int = 25
 
     @property
     def devices(self) -> dict:
@@ -180,7 +180,7 @@ def load_mapping(path: Path | str) -> ImportMapping:
         if key not in INFO_FIELDS:
             raise LegacyImportError(f"{src}: legacy_import.info.{key}: not a TrialInfo field "
                                     f"({', '.join(INFO_FIELDS)})")
-    block = body.get("block_size", 10)
+    block = body.get("block_size", 25)
     if isinstance(block, bool) or not isinstance(block, int) or block < 1:
         raise LegacyImportError(f"{src}: legacy_import.block_size must be a positive integer")
     return ImportMapping(body, src, block)

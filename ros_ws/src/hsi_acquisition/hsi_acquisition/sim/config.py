@@ -132,7 +132,7 @@ class TrialConfig:
 
     trial_id: str = "T001"
     fs_hz: float = 500.0
-    block_size: int = 10
+    block_size: int = 25
     stand_before_s: float = 1.0
     approach_m: float = 2.5
     exit_m: float = 2.0
