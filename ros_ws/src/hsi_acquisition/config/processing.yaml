@@ -6,4 +6,4 @@ processing:
     subject_mass_kg: 0.0      # kg; 0 = take it from the trial info
     inertial_mass_kg: 0.0     # kg; 0 = the preset's M_I (610 kg covered Monash)
     expect_insoles: true
-    max_wait_blocks: 25       # blocks (0.5 s at 10-sample blocks) to wait for a late device
+    max_wait_blocks: 25       # blocks (1.25 s at 25-sample blocks) to wait for a late device
