@@ -61,6 +61,7 @@ def bench_single(duration_s=20.0):
     models = [make_model("MF", bridge, [SPAN / 2], FS),
               make_model("MSMD", bridge, [SPAN / 2], FS, [WALKER]),
               make_model("EMF", bridge, [SPAN / 2], FS, [WALKER], pacing_hz=2.0)]
+    first = warm_up(models, g, x)
     t0 = time.perf_counter()
     for s in range(0, t.size, 25):                      # 50 ms blocks, as live
         blk = WalkerBlock(s, FS, g[s:s + 25], x[s:s + 25])
@@ -72,7 +73,19 @@ def bench_single(duration_s=20.0):
     solve_ivp_msmd(bridge, t_ivp, 2.0)
     ivp = (time.perf_counter() - t0) * duration_s / 5.0 * 3   # three models' worth
     print(f"single walker, 10 modes, MF+MSMD+EMF at {FS:.0f} Hz: {duration_s / ours:.0f}x real time; "
-          f"{ivp / ours:.0f}x faster than solve_ivp (solve_ivp: {duration_s / ivp:.2f}x real time)")
+          f"{ivp / ours:.0f}x faster than solve_ivp (solve_ivp: {duration_s / ivp:.2f}x real time); "
+          f"first block (loads the compiled kernels) {first * 1e3:.0f} ms")
+
+
+def warm_up(models, g, x):
+    """One block through each model, then back to rest: a process loads (or, the first
+    time on a machine, compiles) the numba kernels on its first block. The model node
+    pays this once at start-up, before a trial; it is reported, not hidden."""
+    t0 = time.perf_counter()
+    for m in models:
+        m.step(WalkerBlock(0, FS, g[:25], x[:25]))
+        m.reset()
+    return time.perf_counter() - t0
 
 
 def bench_crowd(duration_s=10.0):
@@ -81,6 +94,7 @@ def bench_crowd(duration_s=10.0):
     t = np.arange(30.0, 30.0 + duration_s, 1 / FS)     # a window with many walkers on the deck
     g, x = crowd.forces(t), crowd.positions(t, SPAN)
     model = make_model("MSMD", fe, [SPAN / 2], FS, crowd.pedestrians)
+    warm_up([model], g, x)
     t0 = time.perf_counter()
     for s in range(0, t.size, 25):
         model.step(WalkerBlock(s, FS, g[s:s + 25], x[s:s + 25]))

@@ -22,14 +22,29 @@ def _assert_same(fast, ref):
         np.testing.assert_allclose(a, b, rtol=0, atol=1e-10 * scale)
 
 
-@pytest.mark.parametrize("kind", ["MSMD", "MM"])
-def test_closed_loop_equals_general_single_walker(kind):
+@pytest.mark.parametrize("kind", ["MF", "MSMD", "MM", "EMF"])
+@pytest.mark.parametrize("formulation", ["modal", "fe"])
+def test_compiled_equals_numpy_reference_single_walker(kind, formulation):
     _, g, x = crossing(FS, 1.1)
-    bridge = modal_example(6)
-    ref = _stream(make_model(kind, bridge, [25.0], FS, [WALKER], solver="general"), g, x)
-    fast_model = make_model(kind, bridge, [25.0], FS, [WALKER])
-    assert fast_model.solver == "closed_loop"
+    bridge = modal_example(6) if formulation == "modal" else fe_example(6)
+    opts = {"pacing_hz": 2.0} if kind == "EMF" else {}
+    peds = None if kind == "MF" else [WALKER]
+    ref = _stream(make_model(kind, bridge, [25.0], FS, peds, solver="general", **opts), g, x)
+    fast_model = make_model(kind, bridge, [25.0], FS, peds, **opts)
+    assert fast_model.solver == "compiled"
     _assert_same(_stream(fast_model, g, x), ref)
+
+
+def test_compiled_equals_numpy_reference_several_walkers():
+    """Three walkers: the compiled kernel's n_s × n_s elimination against numpy's inverse."""
+    crowd = deterministic_crowd(3, WALKER, 1.25)
+    t = np.arange(0.0, 30.0, 1 / FS)
+    g, x = crowd.forces(t), crowd.positions(t, 50.0)
+    assert np.max(np.sum(np.isfinite(x), axis=1)) == 3
+    for kind in ("MM", "MSMD"):
+        ref = _stream(make_model(kind, modal_example(4), [25.0], FS, crowd.pedestrians, solver="general"), g, x)
+        fast = _stream(make_model(kind, modal_example(4), [25.0], FS, crowd.pedestrians, solver="compiled"), g, x)
+        _assert_same(fast, ref)
 
 
 def test_bridge_dof_msmd_equals_general_crowd_on_fe_bridge():

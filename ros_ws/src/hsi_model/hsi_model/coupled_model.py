@@ -7,7 +7,9 @@ z_{k+1} = r + Γb Ps σ_{k+1} and σ_{k+1} = S z_{k+1} + R G_{k+1}, so only a sm
 step is the exact discrete-time solution for a force linear between samples.
 Everything that depends only on the walker positions is evaluated for the whole block
 at once; only the recursion itself runs sample by sample, with one of the equivalent
-solvers of implicit_stepping (``solver``: "auto" picks the fastest for the system size).
+solvers (``solver``): "general" the numpy reference of implicit_stepping, "compiled" the
+same equations as compiled loops (compiled_recursions), "bridge_dof" the Woodbury form
+for MSMD crowds; "auto" picks the fastest for the system size.
 """
 from __future__ import annotations
 
@@ -17,14 +19,15 @@ import numpy as np
 
 from .errors import BlockError, ConfigurationError, require_positive
 from .interface import ResponseBlock, WalkerBlock, as_walker_arrays
-from .implicit_stepping import BridgeDofMsmd, RecursionInputs, closed_loop_run, general_run
-from .time_stepping import DiagonalRecursion, step_matrices
+from .compiled_recursions import SparseStep, implicit_block, lti_block, msmd_block
+from .implicit_stepping import BridgeDofMsmd, RecursionInputs, general_run
+from .time_stepping import step_matrices
 from .walker_coupling import MovingSpringMassDamper, shape_rows
 
-SOLVERS = ("auto", "general", "closed_loop", "bridge_dof")
-# Above this many states + interactions the per-sample closed-loop matrices cost more
-# than they save (their batch build is cubic in the size).
-CLOSED_LOOP_MAX_SIZE = 64
+SOLVERS = ("auto", "general", "compiled", "bridge_dof")
+# Above this many states + interactions the dense per-sample solve (cubic in the number
+# of walkers) loses to the bridge-DOF Woodbury form for MSMD crowds.
+COMPILED_MAX_SIZE = 64
 
 
 @dataclass
@@ -46,8 +49,8 @@ class CoupledBridgeModel:
     method: "exact" (first-order-hold state space) or "newmark" (average acceleration).
     walker_speed_m_s: optional known speed per walker for the moving-mass Coriolis terms;
     otherwise the speed is the backward difference of the positions.
-    solver: "auto", or one of the equivalent implicit solvers "general" (reference),
-    "closed_loop", "bridge_dof" (MSMD only); see implicit_stepping.
+    solver: "auto", or one of the equivalent solvers "general" (numpy reference),
+    "compiled", "bridge_dof" (MSMD only); see the module docstring.
     """
 
     name: str
@@ -73,13 +76,16 @@ class CoupledBridgeModel:
         self._mb_inv = np.linalg.inv(m0[:nb, :nb])
         self._cb, self._kb = c0[:nb, :nb], k0[:nb, :nb]
         self._steps = step_matrices(m0, c0, k0, 1.0 / self.fs_hz, self.method)
-        self._lti = DiagonalRecursion(self._steps.phi)
         self._n_dof = m0.shape[0]
         self._nb = self.bridge.n_dof
         self._out_rows = self.bridge.shape(self.output_points_m)        # (n_points, nb)
+        self._output_maps()
         if self.walker_speed_m_s is not None:
             self.walker_speed_m_s = np.atleast_1d(np.asarray(self.walker_speed_m_s, float))
         self.solver = self._choose_solver(str(self.solver))
+        self._sparse = SparseStep.of(self._steps.phi, self._steps.gamma_a, self._steps.gamma_b)
+        self._is_msmd = isinstance(self.coupling, MovingSpringMassDamper)
+        self._body = self.coupling.body_parameters if self._is_msmd else None
         self._msmd = None
         if self.solver == "bridge_dof":
             _, k, c = self.coupling.body_parameters
@@ -95,11 +101,9 @@ class CoupledBridgeModel:
             raise ConfigurationError("solver 'bridge_dof' needs an MSMD coupling with a block-diagonal base step")
         if solver != "auto":
             return solver
-        if ns == 0:
-            return "general"                      # no interaction: the LTI recursion is used
-        if 2 * self._n_dof + ns <= CLOSED_LOOP_MAX_SIZE:
-            return "closed_loop"
-        return "bridge_dof" if msmd_ok else "general"
+        if 2 * self._n_dof + ns <= COMPILED_MAX_SIZE or not msmd_ok:
+            return "compiled"
+        return "bridge_dof"
 
     @property
     def n_walkers(self) -> int:
@@ -129,8 +133,10 @@ class CoupledBridgeModel:
         x = np.where(on, pos, np.nan)
         # Only the moving mass's Coriolis terms need the walker speed.
         v = self._speeds(x) if self.coupling.uses_speed else np.zeros_like(x)
-        if self._msmd is not None:
+        if self._is_msmd and self.solver != "general":
             z_all, sigma_all, f_bridge = self._recurse_msmd(block.first_index, g, x)
+        elif self.coupling.n_interaction == 0 and self.solver == "compiled":
+            z_all, sigma_all, f_bridge = self._recurse_forced(block.first_index, g, x)
         else:
             terms = self.coupling.terms(x, v)
             pg_force = (terms.pg @ g[..., None])[..., 0]
@@ -167,62 +173,78 @@ class CoupledBridgeModel:
         v = np.take_along_axis(np.where(np.isfinite(seed), seed, 0.0), idx, axis=0)[1:]
         return v
 
+    def _start_state(self, first_index, n_walkers, sigma0, pg0, ps0) -> int:
+        """Rest state before the first block; returns the first sample to step (1: the
+        first sample of a run is the rest state itself, loaded by its forces)."""
+        if self._state is not None:
+            return 0
+        self._state = _State(np.zeros(2 * self._n_dof), sigma0, pg0, ps0,
+                             np.full(n_walkers, np.nan), np.zeros(n_walkers), int(first_index))
+        return 1
+
+    def _recurse_forced(self, first_index, g, x):
+        """No interaction (MF, EMF): the compiled first-order-hold recursion alone."""
+        nb, nd = self._nb, self._n_dof
+        phi_rows = shape_rows(self.bridge, x)                              # (n, nw, nb)
+        f_bridge = np.einsum("kwb,kw->kb", phi_rows, g)
+        pg_force = f_bridge if nd == nb else np.pad(f_bridge, ((0, 0), (0, nd - nb)))
+        start = self._start_state(first_index, g.shape[1], np.zeros(0), pg_force[0], np.zeros((nd, 0)))
+        s, sp = self._state, self._sparse
+        z_all = lti_block(sp.indptr, sp.indices, sp.data, s.z, s.pg_force, pg_force, start)
+        s.z, s.pg_force = z_all[-1].copy(), pg_force[-1].copy()
+        s.next_index = int(first_index) + g.shape[0]
+        return z_all, np.zeros((g.shape[0], 0)), f_bridge
+
     def _recurse(self, first_index, g, pg_force, terms):
         st = self._steps
         n, ns = g.shape[0], terms.ps.shape[2]
-        n_state = 2 * self._n_dof
-        z_all = np.empty((n, n_state))
+        z_all = np.zeros((n, 2 * self._n_dof))
         sigma_all = np.empty((n, ns))
-        y = st.gamma_b @ terms.ps                                # Γb Ps_k
-        ya = st.gamma_a @ terms.ps                               # Γa Ps_k
         rg = np.einsum("ksw,kw->ks", terms.r, g)
-        start = 0
-        if self._state is None:
-            sigma0 = rg[0]                                      # at rest: S z = 0
-            self._state = _State(np.zeros(n_state), sigma0, pg_force[0], terms.ps[0],
-                                 np.full(g.shape[1], np.nan), np.zeros(g.shape[1]), first_index)
-            z_all[0], sigma_all[0] = 0.0, sigma0
-            start = 1
+        # At rest S z = 0, so the first interaction force is R G alone.
+        start = self._start_state(first_index, g.shape[1], rg[0].copy(), pg_force[0], terms.ps[0])
+        sigma_all[0] = rg[0]
         s = self._state
-        # drive_k = Γa Pg G_{k-1} + Γb Pg G_k: the walker forces held linearly over step k.
-        prev_pg = np.vstack([s.pg_force[None], pg_force[:-1]])
-        drive = pg_force @ st.gamma_b.T + prev_pg @ st.gamma_a.T
-        prev_ya = st.gamma_a @ s.ps
-        phi = st.phi
-        z, sigma = s.z, s.sigma
-        if ns == 0:
-            if n > start:
-                z_all[start:] = self._lti.run(z, drive[start:])
-                z = z_all[-1]
+        if self.solver == "compiled":
+            c = np.ascontiguousarray
+            z_new, s_new = implicit_block(st.phi, st.gamma_a, st.gamma_b, s.z, c(s.sigma, dtype=float),
+                                          s.pg_force, c(s.ps), pg_force, c(terms.ps), c(terms.s), rg, start)
+            z_all[start:], sigma_all[start:] = z_new[start:], s_new[start:]
         else:
-            run = closed_loop_run if self.solver == "closed_loop" else general_run
-            run(phi, z, sigma, RecursionInputs(drive, prev_ya, ya, y, terms.s, rg), start, z_all, sigma_all)
-            z, sigma = z_all[-1], sigma_all[-1]
-        s.z, s.sigma = z.copy(), sigma.copy()
+            # drive_k = Γa Pg G_{k-1} + Γb Pg G_k: the walker forces held linearly over step k.
+            prev_pg = np.vstack([s.pg_force[None], pg_force[:-1]])
+            drive = pg_force @ st.gamma_b.T + prev_pg @ st.gamma_a.T
+            inputs = RecursionInputs(drive, st.gamma_a @ s.ps, st.gamma_a @ terms.ps,
+                                     st.gamma_b @ terms.ps, terms.s, rg)
+            general_run(st.phi, s.z, s.sigma, inputs, start, z_all, sigma_all)
+        s.z, s.sigma = z_all[-1].copy(), sigma_all[-1].copy()
         s.pg_force, s.ps = pg_force[-1].copy(), terms.ps[-1].copy()
         s.next_index = int(first_index) + n
         return z_all, sigma_all
 
     def _recurse_msmd(self, first_index, g, x):
-        """The MSMD recursion in the bridge DOFs (BridgeDofMsmd); same state as _recurse."""
+        """The MSMD recursion, compiled (msmd_block) or in the bridge DOFs (BridgeDofMsmd);
+        same state as _recurse."""
         st, nb, nw = self._steps, self._nb, self.n_walkers
         n, n_state = g.shape[0], 2 * self._n_dof
         phi_rows = shape_rows(self.bridge, x)                               # (n, nw, nb)
         pg_force = np.zeros((n, self._n_dof))
         pg_force[:, :nb] = (np.transpose(phi_rows, (0, 2, 1)) @ g[..., None])[..., 0]
-        z_all, sigma_all = np.empty((n, n_state)), np.empty((n, nw))
-        start = 0
-        if self._state is None:
-            # At rest with no interaction force (MSMD has R = 0).
-            self._state = _State(np.zeros(n_state), np.zeros(nw), pg_force[0], np.zeros((self._n_dof, nw)),
-                                 np.full(nw, np.nan), np.zeros(nw), first_index)
-            z_all[0], sigma_all[0] = 0.0, 0.0
-            start = 1
+        z_all, sigma_all = np.zeros((n, n_state)), np.zeros((n, nw))
+        # At rest with no interaction force (MSMD has R = 0).
+        start = self._start_state(first_index, nw, np.zeros(nw), pg_force[0], np.zeros((self._n_dof, nw)))
         s = self._state
-        prev_pg = np.vstack([s.pg_force[None], pg_force[:-1]])
-        drive = pg_force @ st.gamma_b.T + prev_pg @ st.gamma_a.T
-        w_prev = -(s.ps[:nb] @ s.sigma)
-        self._msmd.run(s.z, s.sigma, w_prev, phi_rows, drive[:, self._msmd._ib], start, z_all, sigma_all)
+        if self._msmd is None:
+            sp = self._sparse
+            _, k, c = self._body
+            z_new, s_new = msmd_block(sp.indptr, sp.indices, sp.data, sp.gb_indptr, sp.gb_indices, sp.gb_data,
+                                      s.z, s.sigma, s.pg_force + s.ps @ s.sigma, phi_rows, g, k, c, start)
+            z_all[start:], sigma_all[start:] = z_new[start:], s_new[start:]
+        else:
+            prev_pg = np.vstack([s.pg_force[None], pg_force[:-1]])
+            drive = pg_force @ st.gamma_b.T + prev_pg @ st.gamma_a.T
+            w_prev = -(s.ps[:nb] @ s.sigma)
+            self._msmd.run(s.z, s.sigma, w_prev, phi_rows, drive[:, self._msmd._ib], start, z_all, sigma_all)
         # The state keeps Ps of the last sample, as the general path does.
         ps_last = np.zeros((self._n_dof, nw))
         ps_last[:nb] = -phi_rows[-1].T
@@ -233,20 +255,33 @@ class CoupledBridgeModel:
         f_bridge = pg_force[:, :nb] - (phi_rows.transpose(0, 2, 1) @ sigma_all[..., None])[..., 0]
         return z_all, sigma_all, f_bridge
 
-    def _response(self, block, g, on, z_all, sigma_all, f_bridge) -> ResponseBlock:
+    def _output_maps(self) -> None:
+        """Matrices giving displacement, velocity and acceleration at the output points
+        from the state z = [d; ḋ] (one product): the base system is block-diagonal
+        (bridge, then any body masses), so the bridge acceleration
+        M_b⁻¹(f − C_b ḋ_b − K_b d_b) needs only the bridge block and the bridge force."""
         nd, nb = self._n_dof, self._nb
-        d, dv = z_all[:, :nd], z_all[:, nd:]
-        # The base system is block-diagonal (bridge, then any body masses): the bridge
-        # acceleration needs only the bridge block.
-        acc = (f_bridge - dv[:, :nb] @ self._cb.T - d[:, :nb] @ self._kb.T) @ self._mb_inv.T
-        rows = self._out_rows.T
+        rows = self._out_rows.T                                           # (nb, n_points)
+        acc_f = self._mb_inv.T @ rows
+        z_map = np.zeros((2 * nd, 3, rows.shape[1]))
+        z_map[:nb, 0] = rows
+        z_map[nd:nd + nb, 1] = rows
+        z_map[:nb, 2] = -self._kb.T @ acc_f
+        z_map[nd:nd + nb, 2] = -self._cb.T @ acc_f
+        self._z_map = z_map.reshape(2 * nd, -1)
+        self._acc_force_map = acc_f
+
+    def _response(self, block, g, on, z_all, sigma_all, f_bridge) -> ResponseBlock:
+        npnt = self.output_points_m.size
+        dva = z_all @ self._z_map
+        acc = dva[:, 2 * npnt:] + f_bridge @ self._acc_force_map
         contact = g - sigma_all if sigma_all.shape[1] == g.shape[1] else g.copy()
-        contact = np.where(on, contact, 0.0)
-        modal = d[:, :nb].copy() if hasattr(self.bridge, "modal_masses_kg") else None
+        contact[~on] = 0.0
+        modal = z_all[:, :self._nb].copy() if hasattr(self.bridge, "modal_masses_kg") else None
         return ResponseBlock(first_index=int(block.first_index), fs_hz=self.fs_hz,
                              output_points_m=self.output_points_m.copy(),
-                             displacement_m=d[:, :nb] @ rows, velocity_m_s=dv[:, :nb] @ rows,
-                             acceleration_m_s2=acc @ rows, contact_force_n=contact,
+                             displacement_m=dva[:, :npnt], velocity_m_s=dva[:, npnt:2 * npnt],
+                             acceleration_m_s2=acc, contact_force_n=contact,
                              modal_displacement=modal)
 
     def _empty(self, block) -> ResponseBlock:

@@ -1,6 +1,6 @@
 """Per-sample solvers of the implicitly coupled walker step (used by CoupledBridgeModel).
 
-All three solve the same discrete equations, for samples k = start … n−1:
+Each solves the same discrete equations, for samples k = start … n−1:
 
     r_k     = Φ z_{k−1} + d_k + Γa Ps_{k−1} σ_{k−1}          (prediction, forces held linearly)
     σ_k     = S_k z_k + R_k G_k,   z_k = r_k + Γb Ps_k σ_k    (walker interaction, implicit)
@@ -9,14 +9,14 @@ i.e. σ_k = (I − S_k Γb Ps_k)⁻¹ (S_k r_k + R_k G_k). They differ only in h
 arranged, so they agree to round-off (tests/model/test_fast_paths.py ties them together):
 
 * ``general_run`` — the reference: the small n_s × n_s solve, sample by sample.
-* ``closed_loop_run`` — folds the solve into one (2n+n_s)² matrix per sample, computed for
-  the whole block at once; the recursion is then one matrix–vector product per sample.
-  Best for few walkers.
+* ``compiled_recursions.implicit_block`` — the same loop compiled (numba), for few
+  walkers: per-call numpy overhead, not arithmetic, bounds the loop above.
 * ``BridgeDofMsmd`` — MSMD only (thesis 2.3.4, eq 2.37–2.40). The base system is the
   bridge plus free body masses, so its step matrices are block-diagonal, and the
   interaction enters the bridge only through w = Φᵀσ (n_b values). The n_w × n_w
   matrix I − SΓbPs is diagonal plus rank n_b: a·I + U Φᵀ with a per walker constant;
-  it is solved through w by an n_b × n_b system (Woodbury form). Best for crowds.
+  it is solved through w by an n_b × n_b system (Woodbury form). Best for crowds. The
+  batched set-up is numpy; the per-sample loop is compiled (bridge_dof_msmd_block).
 """
 from __future__ import annotations
 
@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .compiled_recursions import bridge_dof_msmd_block
 from .time_stepping import StepMatrices
 
 
@@ -55,63 +56,6 @@ def general_run(phi: np.ndarray, z: np.ndarray, sigma: np.ndarray, inp: Recursio
         sigma = lhs_inv[k] @ (inp.s[k] @ r + inp.rg[k])
         z = r + inp.y[k] @ sigma
         z_all[k], sigma_all[k] = z, sigma
-
-
-def closed_loop_run(phi: np.ndarray, z: np.ndarray, sigma: np.ndarray, inp: RecursionInputs,
-                    start: int, z_all: np.ndarray, sigma_all: np.ndarray) -> None:
-    """Same result as general_run, with ζ_k = [z_k; σ_k] = M_k ζ_{k−1} + e_k.
-
-    With L_k = (I − S_k Y_k)⁻¹ and P_k = [I + Y_k L_k S_k; L_k S_k]:
-    M_k = P_k [Φ, Γa Ps_{k−1}] and e_k = P_k d_k + [Y_k; I] L_k R_k G_k.
-    """
-    n, ns = z_all.shape[0], inp.s.shape[1]
-    if n <= start:
-        return
-    nz = z.size
-    sl = slice(start, n)
-    s, y = inp.s[sl], inp.y[sl]
-    lhs_inv = _batched_inverse(np.eye(ns)[None] - s @ y)
-    ls = lhs_inv @ s                                               # (m, ns, nz)
-    mk = n - start
-    p = np.empty((mk, nz + ns, nz))
-    p[:, :nz] = _outer_sum(y, ls)
-    p[:, :nz] += np.eye(nz)
-    p[:, nz:] = ls
-    hold = np.concatenate([inp.hold0[None], inp.ya[:-1]], axis=0)[sl]
-    m = np.empty((mk, nz + ns, nz + ns))
-    # P_k Φ for all k as one matrix product (Φ is the same for every sample).
-    m[:, :, :nz] = (p.reshape(-1, nz) @ phi).reshape(mk, nz + ns, nz)
-    m[:, :, nz:] = p @ hold
-    lrg = (lhs_inv @ inp.rg[sl][..., None])[..., 0]
-    e = (p @ inp.drive[sl][..., None])[..., 0]
-    e[:, :nz] += (y @ lrg[..., None])[..., 0]
-    e[:, nz:] += lrg
-    zeta = np.concatenate([z, sigma])
-    rows, dot = [None] * mk, np.dot
-    # Python lists of row views and np.dot: the cheapest per-sample call sequence in numpy.
-    for k, (mat, off) in enumerate(zip(list(m), list(e))):
-        zeta = dot(mat, zeta)
-        zeta += off
-        rows[k] = zeta
-    out = np.array(rows)
-    z_all[sl], sigma_all[sl] = out[:, :nz], out[:, nz:]
-
-
-def _batched_inverse(a: np.ndarray) -> np.ndarray:
-    """Inverse of each (n_s × n_s) matrix; a reciprocal for one walker (much cheaper)."""
-    return 1.0 / a if a.shape[-1] == 1 else np.linalg.inv(a)
-
-
-def _outer_sum(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """a @ b for batches with a short inner dimension (few walkers), where numpy's batched
-    matmul is slow: a sum of broadcast outer products gives the same numbers."""
-    inner = a.shape[-1]
-    if inner > 4:
-        return a @ b
-    out = a[..., :, 0, None] * b[..., None, 0, :]
-    for j in range(1, inner):
-        out += a[..., :, j, None] * b[..., None, j, :]
-    return out
 
 
 class BridgeDofMsmd:
@@ -171,27 +115,12 @@ class BridgeDofMsmd:
         pa = ph_t / self.a[None, None, :]                                 # Φᵀ diag(1/a)
         kin = np.linalg.inv(np.eye(self.nb)[None] + pa @ u)
         q = kin @ pa                                                      # (m, nb, nw)
-        gab = np.concatenate([self.gb_b, self.ga_b], axis=0)              # both Γ applied to w
-        nb2 = 2 * self.nb
-        zb, y, v = z[self._ib], z[self._iy], z[self._iv]
-        hold = self.ga_b @ w_prev
-        out_b = np.empty((n - start, nb2))
-        out_y = np.empty((n - start, self.nw))
-        out_v = np.empty((n - start, self.nw))
-        out_s = np.empty((n - start, self.nw))
-        for j in range(n - start):
-            rb = self.phi_b @ zb + drive_b[start + j] - hold
-            ry = self.p_yy * y + self.p_yv * v + self.ga_y * sigma
-            rv = self.p_vy * y + self.p_vv * v + self.ga_v * sigma
-            e = sb[j] @ rb - self.k * ry - self.c * rv
-            w = q[j] @ e
-            sigma = (e - u[j] @ w) / self.a
-            gw = gab @ w
-            zb = rb - gw[:nb2]
-            hold = gw[nb2:]
-            y = ry + self.gb_y * sigma
-            v = rv + self.gb_v * sigma
-            out_b[j], out_y[j], out_v[j], out_s[j] = zb, y, v, sigma
+        c = np.ascontiguousarray
+        out_b, out_y, out_v, out_s = bridge_dof_msmd_block(
+            self.phi_b, self.ga_b, self.gb_b, c(drive_b[start:]), self.ga_b @ w_prev,
+            c(z[self._ib]), c(z[self._iy]), c(z[self._iv]), c(sigma, dtype=float),
+            self.p_yy, self.p_yv, self.p_vy, self.p_vv, self.ga_y, self.ga_v, self.gb_y, self.gb_v,
+            self.k, self.c, self.a, c(sb), c(u), c(q), 0)
         z_all[sl, self._ib] = out_b
         z_all[sl, self._iy] = out_y
         z_all[sl, self._iv] = out_v

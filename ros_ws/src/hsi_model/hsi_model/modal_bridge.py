@@ -24,7 +24,7 @@ def simply_supported_shapes(span_m: float, n_modes: int) -> ModeShapeFunction:
     kappa = j * np.pi / span_m
 
     def shapes(x_m: np.ndarray, derivative: int = 0) -> np.ndarray:
-        arg = np.outer(np.asarray(x_m, dtype=float), kappa)
+        arg = np.asarray(x_m, dtype=float).reshape(-1, 1) * kappa
         if derivative == 0:
             return np.sin(arg)
         if derivative == 1:
@@ -123,10 +123,12 @@ class ModalBridge:
 
     def shape(self, x_m: np.ndarray, derivative: int = 0) -> np.ndarray:
         """(n_x, n_modes) interpolation row for each x; zero off the deck or for NaN x."""
-        x = np.atleast_1d(np.asarray(x_m, dtype=float))
-        on = np.isfinite(x) & (x >= 0.0) & (x <= self.span_m)
+        x = np.asarray(x_m, dtype=float).reshape(-1)
+        on = (x >= 0.0) & (x <= self.span_m)            # False for NaN
+        if on.all():                                     # the common case, on the deck
+            return np.asarray(self.mode_shapes(x, derivative), dtype=float).reshape(x.size, self.n_dof)
         out = np.zeros((x.size, self.n_dof))
-        if np.any(on):
+        if on.any():
             out[on] = self.mode_shapes(x[on], derivative)
         return out
 

@@ -30,6 +30,7 @@ from hsi_msgs.msg import GrfBlock, ModelPrediction, SystemProperties, TrialEvent
 
 from .errors import ModelError
 from .live_model import BlockOutput, LiveModel, LiveSettings, TrialSettings, model_specs
+from .models import load_compiled_kernels
 
 DEFAULT_MODELS = ["MF_measured", "MF_code", "MSMD_calibrated", "EMF"]
 
@@ -135,7 +136,11 @@ class ModelNode(Node):
 
 def main(args=None) -> int:
     rclpy.init(args=args)
+    # Before the node subscribes (and the simulator sees it), so the first live block is
+    # not late by a kernel load.
+    load_s = load_compiled_kernels()
     node = ModelNode()
+    node.get_logger().info(f"compiled model kernels ready in {load_s:.2f} s")
     spin_node(node)
     return 0
 

@@ -20,8 +20,8 @@ def make_model(kind: str, bridge, output_points_m, fs_hz: float,
     "EMF" (moving force on the bridge with mode damping raised to ξ_eq).
     bridge: ModalBridge or FEBridge. pedestrians: one PedestrianParams per walker column
     (required for MM/MSMD/EMF; MF takes n_walkers=… or len(pedestrians), default 1).
-    Options: method="exact"|"newmark"; name=...; solver="auto"|"general"|"closed_loop"|
-    "bridge_dof" (equivalent implicit solvers, see implicit_stepping); MM: coriolis=True, walker_speed_m_s;
+    Options: method="exact"|"newmark"; name=...; solver="auto"|"general"|"compiled"|
+    "bridge_dof" (equivalent solvers, see coupled_model); MM: coriolis=True, walker_speed_m_s;
     EMF: equivalent_damping (float or per-mode array) or pacing_hz (+ harmonic=1,
     mode=1, position_m) to compute ξ_eq from the first pedestrian.
     """
@@ -72,3 +72,20 @@ def _emf_bridge(bridge, pedestrians, opts):
     else:
         raise ConfigurationError("EMF needs equivalent_damping=... or pacing_hz=... (to compute ξ_eq)")
     return modal.with_damping(xi)
+
+
+def load_compiled_kernels() -> float:
+    """Step a tiny MF, MM and MSMD model once, so that the compiled recursions are loaded
+    (or compiled, the first time on a machine) before live data arrive. Returns seconds."""
+    import time
+
+    from .modal_bridge import ModalBridge
+
+    t0 = time.perf_counter()
+    bridge = ModalBridge.simply_supported(10.0, 500.0, 2.0, 2, 0.01)
+    walker = [PedestrianParams(70.0, 2.0, 0.3)]
+    block_force, block_x = np.full((3, 1), 700.0), np.array([[4.0], [4.1], [4.2]])
+    from .interface import WalkerBlock
+    for kind, peds in (("MF", None), ("MM", walker), ("MSMD", walker)):
+        make_model(kind, bridge, [5.0], 100.0, peds).step(WalkerBlock(0, 100.0, block_force, block_x))
+    return time.perf_counter() - t0

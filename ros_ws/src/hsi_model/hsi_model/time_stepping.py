@@ -91,37 +91,3 @@ def _newmark_average_acceleration(mass, damping, stiffness, h) -> StepMatrices:
     phi = np.hstack([advance(eye, zero, zero, zero), advance(zero, eye, zero, zero)])
     return StepMatrices(phi=phi, gamma_a=advance(zero, zero, eye, zero),
                         gamma_b=advance(zero, zero, zero, eye), dt_s=h)
-
-
-class DiagonalRecursion:
-    """z_{k+1} = Φ z_k + u_k for many k at once, in the eigen-coordinates of Φ.
-
-    With Φ = V Λ V⁻¹ each coordinate is a scalar first-order recursion; a chunk of samples
-    is then one matrix product with the lower-triangular Toeplitz matrix of powers λ^(k−j).
-    Chunks are short so that powers of |λ| < 1 stay far from underflow.
-    """
-
-    CHUNK = 64
-
-    def __init__(self, phi: np.ndarray) -> None:
-        lam, vec = np.linalg.eig(phi)
-        self._lam, self._v, self._vinv = lam, vec, np.linalg.inv(vec)
-        k = np.arange(self.CHUNK + 1)
-        self._pow = lam[None, :] ** k[:, None]                       # (CHUNK+1, n)
-        lag = k[:self.CHUNK, None] - k[None, :self.CHUNK]
-        self._toeplitz = np.where(lag[None] >= 0, lam[:, None, None] ** np.maximum(lag, 0)[None], 0.0)
-
-    def run(self, z0: np.ndarray, drive: np.ndarray) -> np.ndarray:
-        """States z_1..z_n (n, len(z0)) from z_0 and the inputs u_0..u_{n−1} (n, len(z0))."""
-        w0 = self._vinv @ z0
-        u = drive @ self._vinv.T
-        out = np.empty((drive.shape[0], z0.size), dtype=complex)
-        for s in range(0, drive.shape[0], self.CHUNK):
-            uc = u[s:s + self.CHUNK]
-            m = uc.shape[0]
-            # w_{j+1} = λ^{j+1} w0 + Σ_{i<=j} λ^{j−i} u_i
-            # Batched matmul over coordinates (much faster than einsum for these sizes).
-            forced = (self._toeplitz[:, :m, :m] @ uc.T[:, :, None])[..., 0].T
-            out[s:s + m] = self._pow[1:m + 1] * w0 + forced
-            w0 = out[s + m - 1]
-        return (out @ self._v.T).real

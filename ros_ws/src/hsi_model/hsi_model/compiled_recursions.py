@@ -1,0 +1,316 @@
+"""Compiled (numba) per-sample recursions of a block: the only sample-by-sample work.
+
+Why numba and not numpy: a live block is 10–50 samples and the systems are small
+(2 × 11 states for one MSMD walker on 10 modes). The numpy forms in implicit_stepping
+spend almost all their time in per-call overhead (one matrix–vector product per sample
+costs ~1–3 µs of dispatch for ~0.2 µs of arithmetic), so a block of 25 samples cost
+0.4–1.3 ms per model. Written as plain loops and compiled, the same equations cost a
+few µs per block. Results equal the numpy reference (``general_run``) to round-off:
+tests/model/test_fast_paths.py ties them together.
+
+All kernels take C-contiguous float64 arrays and never allocate per sample. The state
+ordering and the discrete equations are those of implicit_stepping's module docstring:
+
+    r_k = Φ z_{k−1} + Γa f_{k−1} + Γb Pg_k G_k,   f_{k−1} = Pg G + Ps σ of sample k−1
+    σ_k = (I − S_k Γb Ps_k)⁻¹ (S_k r_k + R_k G_k),  z_k = r_k + Γb Ps_k σ_k
+
+Compiled code is cached on disk (numba ``cache=True``), so only the first process on a
+machine pays the compile time (a few seconds).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse
+from numba import njit
+
+
+@dataclass(frozen=True)
+class SparseStep:
+    """The one-step map [Φ | Γa | Γb] in compressed-row form (built once per model).
+
+    A modal bridge's Φ is 2 × 2 per mode and Γ two entries per column, so most of the
+    dense products are multiplications by zero; skipping them leaves each sum unchanged.
+    """
+
+    indptr: np.ndarray
+    indices: np.ndarray
+    data: np.ndarray
+    gb_indptr: np.ndarray
+    gb_indices: np.ndarray
+    gb_data: np.ndarray
+
+    @classmethod
+    def of(cls, phi: np.ndarray, gamma_a: np.ndarray, gamma_b: np.ndarray) -> "SparseStep":
+        full = scipy.sparse.csr_matrix(np.hstack([phi, gamma_a, gamma_b]))
+        gb = scipy.sparse.csr_matrix(gamma_b)
+        return cls(full.indptr.astype(np.int64), full.indices.astype(np.int64), full.data.astype(float),
+                   gb.indptr.astype(np.int64), gb.indices.astype(np.int64), gb.data.astype(float))
+
+
+@njit(cache=True)
+def _step_rows(indptr, indices, data, z, f_prev, f_now, r):
+    """r = Φ z + Γa f_prev + Γb f_now with [Φ | Γa | Γb] in compressed rows."""
+    nz, nd = z.shape[0], f_prev.shape[0]
+    for i in range(r.shape[0]):
+        acc = 0.0
+        for p in range(indptr[i], indptr[i + 1]):
+            j = indices[p]
+            if j < nz:
+                acc += data[p] * z[j]
+            elif j < nz + nd:
+                acc += data[p] * f_prev[j - nz]
+            else:
+                acc += data[p] * f_now[j - nz - nd]
+        r[i] = acc
+
+
+@njit(cache=True)
+def lti_block(indptr, indices, data, z0, force_prev, force, start):
+    """z_k = Φ z_{k−1} + Γa f_{k−1} + Γb f_k for k = start … n−1 (first-order-hold step).
+
+    indptr/indices/data: SparseStep [Φ | Γa | Γb]; z0 (nz) the state of sample start−1
+    and force_prev (nd) its force; force (n, nd) forces on the base DOFs, N.
+    Returns z (n, nz); rows before start are zero.
+    """
+    n = force.shape[0]
+    nz = z0.shape[0]
+    out = np.zeros((n, nz))
+    z = z0.copy()
+    r = np.empty(nz)
+    fp = force_prev.copy()
+    for k in range(start, n):
+        _step_rows(indptr, indices, data, z, fp, force[k], r)
+        z[:] = r
+        out[k] = r
+        fp[:] = force[k]
+    return out
+
+
+@njit(cache=True)
+def msmd_block(indptr, indices, data, gb_indptr, gb_indices, gb_data, z0, sigma0, force_prev,
+               shape_rows, force, stiffness_n_m, damping_n_s_m, start):
+    """MSMD walkers (thesis eq 2.37–2.40) for k = start … n−1, the implicit solve per sample.
+
+    State z = [q (nb); y (nw); q̇ (nb); ẏ (nw)]; base step of the bridge plus free body
+    masses in SparseStep form. shape_rows (n, nw, nb) φ_i at each walker, zero off the deck;
+    force (n, nw) G_i. Per walker Pg = [φ_i; 0], Ps = [−φ_i; e_i] and
+    σ_i = k_i(φ_iᵀq − y_i) + c_i(φ_iᵀq̇ − ẏ_i). z0, sigma0 and force_prev (nd: the total
+    base force Pg G + Ps σ) belong to sample start−1. Returns z (n, nz), σ (n, nw).
+    """
+    n, nw, nb = shape_rows.shape
+    nz = z0.shape[0]
+    nd = nz // 2
+    z_out = np.zeros((n, nz))
+    s_out = np.zeros((n, nw))
+    z = z0.copy()
+    f_prev = force_prev.copy()
+    f_now = np.empty(nd)
+    r = np.empty(nz)
+    y = np.empty((nw, nz))               # Γb Ps_i, one row per walker
+    ps = np.zeros(nd)
+    lhs = np.empty((nw, nw))
+    rhs = np.empty(nw)
+    for k in range(start, n):
+        phi = shape_rows[k]
+        f_now[:] = 0.0
+        for i in range(nw):
+            for b in range(nb):
+                f_now[b] += phi[i, b] * force[k, i]
+        _step_rows(indptr, indices, data, z, f_prev, f_now, r)
+        for i in range(nw):
+            ps[:nb] = -phi[i]
+            ps[nb:] = 0.0
+            ps[nb + i] = 1.0
+            for row in range(nz):
+                acc = 0.0
+                for p in range(gb_indptr[row], gb_indptr[row + 1]):
+                    acc += gb_data[p] * ps[gb_indices[p]]
+                y[i, row] = acc
+        for a in range(nw):
+            rhs[a] = _interaction(r, phi[a], a, nb, nd, stiffness_n_m[a], damping_n_s_m[a])
+            for m in range(nw):
+                lhs[a, m] = (1.0 if a == m else 0.0) - _interaction(
+                    y[m], phi[a], a, nb, nd, stiffness_n_m[a], damping_n_s_m[a])
+        _solve_in_place(lhs, rhs)
+        for i in range(nz):
+            acc = r[i]
+            for m in range(nw):
+                acc += y[m, i] * rhs[m]
+            z[i] = acc
+            z_out[k, i] = acc
+        f_prev[:] = f_now
+        for m in range(nw):
+            s_out[k, m] = rhs[m]
+            for b in range(nb):
+                f_prev[b] -= phi[m, b] * rhs[m]
+            f_prev[nb + m] += rhs[m]
+    return z_out, s_out
+
+
+@njit(cache=True)
+def _interaction(z, phi_i, i, nb, nd, k_i, c_i):
+    """S_i z = k_i(φ_iᵀq − y_i) + c_i(φ_iᵀq̇ − ẏ_i) for a state-sized vector z."""
+    dq, vq = 0.0, 0.0
+    for b in range(nb):
+        dq += phi_i[b] * z[b]
+        vq += phi_i[b] * z[nd + b]
+    return k_i * (dq - z[nb + i]) + c_i * (vq - z[nd + nb + i])
+
+
+@njit(cache=True)
+def implicit_block(phi, gamma_a, gamma_b, z0, sigma0, force_prev, ps_prev, pg_force, ps, s, rg, start):
+    """The implicitly coupled recursion (MM, MSMD; any bridge) for k = start … n−1.
+
+    z0 (nz), sigma0 (ns): state and interaction forces of sample start−1; force_prev (nd)
+    its Pg G and ps_prev (nd, ns) its Ps. pg_force (n, nd) = Pg_k G_k; ps (n, nd, ns);
+    s (n, ns, nz) = S_k; rg (n, ns) = R_k G_k. Returns z (n, nz) and σ (n, ns).
+    """
+    n, nd = pg_force.shape
+    nz, ns = z0.shape[0], sigma0.shape[0]
+    z_out = np.zeros((n, nz))
+    s_out = np.zeros((n, ns))
+    z = z0.copy()
+    sigma = sigma0.copy()
+    f_prev = np.empty(nd)
+    r = np.empty(nz)
+    y = np.empty((nz, ns))
+    lhs = np.empty((ns, ns))
+    rhs = np.empty(ns)
+    for j in range(nd):
+        acc = force_prev[j]
+        for m in range(ns):
+            acc += ps_prev[j, m] * sigma[m]
+        f_prev[j] = acc
+    for k in range(start, n):
+        for i in range(nz):
+            acc = 0.0
+            for j in range(nz):
+                acc += phi[i, j] * z[j]
+            for j in range(nd):
+                acc += gamma_a[i, j] * f_prev[j] + gamma_b[i, j] * pg_force[k, j]
+            r[i] = acc
+        # Y = Γb Ps_k, then (I − S_k Y) σ = S_k r + R_k G_k
+        for i in range(nz):
+            for m in range(ns):
+                acc = 0.0
+                for j in range(nd):
+                    acc += gamma_b[i, j] * ps[k, j, m]
+                y[i, m] = acc
+        for a in range(ns):
+            acc = rg[k, a]
+            for i in range(nz):
+                acc += s[k, a, i] * r[i]
+            rhs[a] = acc
+            for m in range(ns):
+                acc = 1.0 if a == m else 0.0
+                for i in range(nz):
+                    acc -= s[k, a, i] * y[i, m]
+                lhs[a, m] = acc
+        _solve_in_place(lhs, rhs)
+        for m in range(ns):
+            sigma[m] = rhs[m]
+            s_out[k, m] = rhs[m]
+        for i in range(nz):
+            acc = r[i]
+            for m in range(ns):
+                acc += y[i, m] * sigma[m]
+            z[i] = acc
+            z_out[k, i] = acc
+        for j in range(nd):
+            acc = pg_force[k, j]
+            for m in range(ns):
+                acc += ps[k, j, m] * sigma[m]
+            f_prev[j] = acc
+    return z_out, s_out
+
+
+@njit(cache=True)
+def _solve_in_place(a, b):
+    """Solve a x = b for a small dense a by Gaussian elimination with partial pivoting;
+    x overwrites b (a is destroyed). A singular a gives inf/nan, as numpy would raise:
+    I − S Γb Ps is the identity plus a term of order dt², far from singular."""
+    n = b.shape[0]
+    for c in range(n):
+        p = c
+        best = abs(a[c, c])
+        for i in range(c + 1, n):
+            if abs(a[i, c]) > best:
+                best, p = abs(a[i, c]), i
+        if p != c:
+            for j in range(n):
+                a[c, j], a[p, j] = a[p, j], a[c, j]
+            b[c], b[p] = b[p], b[c]
+        for i in range(c + 1, n):
+            f = a[i, c] / a[c, c]
+            if f != 0.0:
+                for j in range(c, n):
+                    a[i, j] -= f * a[c, j]
+                b[i] -= f * b[c]
+    for c in range(n - 1, -1, -1):
+        acc = b[c]
+        for j in range(c + 1, n):
+            acc -= a[c, j] * b[j]
+        b[c] = acc / a[c, c]
+
+
+@njit(cache=True)
+def bridge_dof_msmd_block(phi_b, ga_b, gb_b, drive_b, hold, zb0, y0, v0, sigma0,
+                          p_yy, p_yv, p_vy, p_vv, ga_y, ga_v, gb_y, gb_v, k_n_m, c_n_s_m, a,
+                          sb, u, q, start):
+    """The MSMD crowd recursion in the bridge DOFs (implicit_stepping.BridgeDofMsmd).
+
+    Bridge part: phi_b (2nb, 2nb), ga_b/gb_b (2nb, nb), drive_b (n, 2nb), hold (2nb) = Γa_b w
+    of sample start−1, zb0 (2nb). Bodies (per walker, nw): y0, v0, sigma0 and their 2×2
+    step terms p_*, ga_*, gb_*; k, c, a = 1 + k γb_y + c γb_v. Per sample j: sb (n, nw, 2nb),
+    u (n, nw, nb), q (n, nb, nw). Returns zb (n, 2nb), y, v, σ (n, nw).
+    """
+    n, nb2 = drive_b.shape
+    nb, nw = nb2 // 2, y0.shape[0]
+    out_b = np.zeros((n, nb2))
+    out_y = np.zeros((n, nw))
+    out_v = np.zeros((n, nw))
+    out_s = np.zeros((n, nw))
+    zb, y, v, sigma, h = zb0.copy(), y0.copy(), v0.copy(), sigma0.copy(), hold.copy()
+    rb = np.empty(nb2)
+    ry = np.empty(nw)
+    rv = np.empty(nw)
+    e = np.empty(nw)
+    w = np.empty(nb)
+    for jj in range(start, n):
+        for i in range(nb2):
+            acc = drive_b[jj, i] - h[i]
+            for m in range(nb2):
+                acc += phi_b[i, m] * zb[m]
+            rb[i] = acc
+        for i in range(nw):
+            ry[i] = p_yy[i] * y[i] + p_yv[i] * v[i] + ga_y[i] * sigma[i]
+            rv[i] = p_vy[i] * y[i] + p_vv[i] * v[i] + ga_v[i] * sigma[i]
+            acc = -k_n_m[i] * ry[i] - c_n_s_m[i] * rv[i]
+            for m in range(nb2):
+                acc += sb[jj, i, m] * rb[m]
+            e[i] = acc
+        for m in range(nb):
+            acc = 0.0
+            for i in range(nw):
+                acc += q[jj, m, i] * e[i]
+            w[m] = acc
+        for i in range(nw):
+            acc = e[i]
+            for m in range(nb):
+                acc -= u[jj, i, m] * w[m]
+            sigma[i] = acc / a[i]
+        for i in range(nb2):
+            acc_b, acc_a = 0.0, 0.0
+            for m in range(nb):
+                acc_b += gb_b[i, m] * w[m]
+                acc_a += ga_b[i, m] * w[m]
+            zb[i] = rb[i] - acc_b
+            h[i] = acc_a
+            out_b[jj, i] = zb[i]
+        for i in range(nw):
+            y[i] = ry[i] + gb_y[i] * sigma[i]
+            v[i] = rv[i] + gb_v[i] * sigma[i]
+            out_y[jj, i], out_v[jj, i], out_s[jj, i] = y[i], v[i], sigma[i]
+    return out_b, out_y, out_v, out_s
