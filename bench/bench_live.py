@@ -59,7 +59,7 @@ def main() -> int:
     cpu0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
     sim = subprocess.Popen([lib("hsi_acquisition", "sim_node"), "--ros-args", "--params-file",
                             str(SRC / "hsi_acquisition/config/sim_monash.yaml"), "-p", "rate:=1.0",
-                            "-p", "wait_for_subscribers:=3"], env=env, stdout=subprocess.DEVNULL,
+                            "-p", "wait_for_subscribers:=2"], env=env, stdout=subprocess.DEVNULL,
                            stderr=subprocess.DEVNULL, start_new_session=True)
     t0 = time.monotonic()
     sim_cpu = 0.0

@@ -7,7 +7,9 @@ Latency = receive time of a ModelPrediction − publish time of its input block 
 half, sent second). Target: p99 < 20 ms (one block period), every block answered.
 Run: source scripts/env.sh && .venv/bin/python bench/bench_model_node.py
 """
+import os
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -23,20 +25,20 @@ from hsi_msgs.msg import GrfBlock, ModelPrediction, TrialEvent, TrialInfo, Walke
 
 from hsi_acquisition import messages as m  # noqa: E402
 from hsi_acquisition.ros.qos import block_qos, latched_qos  # noqa: E402
+from hsi_acquisition.ros.spin import fast_executor  # noqa: E402
 from hsi_acquisition.topics import (MODEL_PREDICTIONS, PROCESSED_GRF, PROCESSED_WALKER,  # noqa: E402
                                     TRIAL_EVENTS, TRIAL_INFO)
 from model_node_feeder import to_fields  # noqa: E402
 from node_plan import BLOCK, FS_HZ, MASS_KG, PACING_HZ, block, walker_inputs  # noqa: E402
 from tests.ros_helpers import INSTALL, ros_env, start, stop  # noqa: E402
 
-DURATION_S, TARGET_P99_S = 20.0, 0.020
+DURATION_S, TARGET_P99_S = float(os.environ.get("HSI_BENCH_DURATION_S", "20")), 0.020
 N_MODELS = 4
 
 
 def main() -> None:
     print(machine_speed.report(), flush=True)
     env = ros_env()
-    import os
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
     node_proc = start([str(INSTALL / "hsi_model" / "lib" / "hsi_model" / "model_node"), "--ros-args",
                        "--params-file", str(REPO / "ros_ws/src/hsi_model/config/model_node.yaml")], env)
@@ -74,9 +76,20 @@ def run(node) -> None:
     pi.publish(m.fill_message(TrialInfo(), dict(trial_id="bench", subject_mass_kg=MASS_KG, bridge_preset="monash",
                                                 target_pacing_hz=PACING_HZ, sample_rate_hz=FS_HZ)))
     pe.publish(m.fill_message(TrialEvent(), dict(trial_id="bench", event=TrialEvent.START, sample_index=0)))
-    end = time.monotonic() + 0.5
-    while time.monotonic() < end:
-        rclpy.spin_once(node, timeout_sec=0.02)
+    # Predictions are received by the C++ events executor on its own thread, the one
+    # the nodes use: with rclpy's default executor here, waking this feeder for each of
+    # the 4 predictions of a block cost more than the model node itself on a slow machine.
+    executor = fast_executor()
+    executor.add_node(node)
+    stop = threading.Event()
+
+    def receive():
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    receiver = threading.Thread(target=receive, daemon=True)
+    receiver.start()
+    time.sleep(0.5)
     n = int(DURATION_S * FS_HZ)
     x, g, p = walker_inputs(n + BLOCK)
     x = np.where(np.isfinite(x), x, np.nan)
@@ -88,11 +101,14 @@ def run(node) -> None:
         sent[s] = time.perf_counter()
         pg.publish(m.fill_message(GrfBlock(), to_fields("grf", f)))
         next_t = t0 + (k + 1) * period
-        while (left := next_t - time.perf_counter()) > 0:
-            rclpy.spin_once(node, timeout_sec=left)
+        if (left := next_t - time.perf_counter()) > 0:
+            time.sleep(left)
     end = time.monotonic() + 3.0
     while time.monotonic() < end and len(answered) < N_MODELS * len(sent):
-        rclpy.spin_once(node, timeout_sec=0.02)
+        time.sleep(0.02)
+    stop.set()
+    receiver.join()
+    executor.shutdown()
     lat_ms = 1e3 * np.asarray(lat)
     p50, p99 = np.percentile(lat_ms, [50, 99])
     print(f"model node over DDS, {len(sent)} blocks of {BLOCK} samples at {FS_HZ:.0f} Hz ({DURATION_S:.0f} s), "

@@ -16,3 +16,5 @@ live_view:
     # holds back the lab's writers.
     reliable_regex: "^/hsi/(trial|live|analysis)/|^/hsi/model/system$|^/hsi/diagnostics$"
     queue_depth: 50
+    # A topic is subscribed only while a viewer watches its channel; checked this often (s).
+    subscription_check_period_s: 0.2

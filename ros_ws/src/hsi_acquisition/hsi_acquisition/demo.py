@@ -47,10 +47,11 @@ def launch_description(out: Path, rate: float, masses: list[float], port: int,
          "ros_args": ["-p", f"bag_dir:={bags}", "-p", f"results_dir:={results}"]},
         {"name": "sim_lab", "package": "hsi_acquisition", "executable": "sim_node",
          "parameters": [str(_package_config("hsi_acquisition", "sim_monash.yaml"))],
-         # raw topics: processing, recorder, analysis (+ live view); trial events: those and
-         # the model and comparison nodes
-         "ros_args": ["-p", f"rate:={rate}", "-p", f"wait_for_subscribers:={4 if live_view else 3}",
-                      "-p", f"wait_for_event_subscribers:={6 if live_view else 5}",
+         # raw topics: processing, recorder, analysis; trial events: those and the model and
+         # comparison nodes. The live view subscribes only while a viewer watches, so the
+         # trial never waits for it.
+         "ros_args": ["-p", f"rate:={rate}", "-p", "wait_for_subscribers:=3",
+                      "-p", "wait_for_event_subscribers:=5",
                       "-p", f"subject_masses_kg:={[float(m) for m in masses]}",
                       "-p", "trial_prefix:=demo_monash", "-p", "start_delay_s:=2.0"]},
     ]

@@ -1,8 +1,10 @@
 """Live view node (`foxglove_bridge`): HSI topics → a Foxglove WebSocket server (SPEC §8).
 
-Thin: topics are discovered periodically and subscribed raw (serialized CDR, never decoded
-here); each is forwarded on a foxglove-sdk channel with its ``ros2msg`` schema from the
-project typestore. Selection, throttling and log time live in ``hsi_acquisition.live``.
+Thin: topics are discovered periodically and each gets a foxglove-sdk channel with its
+``ros2msg`` schema from the project typestore. A topic is subscribed (raw: serialized CDR,
+never decoded here) only while a viewer is subscribed to its channel, as foxglove_bridge
+does: with no viewer open the node costs the trial almost nothing. Selection, throttling
+and log time live in ``hsi_acquisition.live``.
 Parameters (ROS 2 YAML, ``config/live_view.yaml``):
   host (str, "127.0.0.1")          bind address; keep loopback unless the lab network is trusted
   port (int, 8765)                 WebSocket port; 0 = any free port (logged at start)
@@ -17,6 +19,8 @@ Parameters (ROS 2 YAML, ``config/live_view.yaml``):
                                    analysis, model/system, diagnostics); the rest best effort,
                                    so a slow viewer never holds back the lab's sensor writers
   queue_depth (int, 50)            subscription history depth
+  subscription_check_period_s (float, 0.2)  how often viewer subscriptions are matched by
+                                   ROS subscriptions (the delay before a new panel streams)
 """
 from __future__ import annotations
 
@@ -26,11 +30,11 @@ import time
 import foxglove
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .bag.errors import UnknownMessageType
+from .ros.spin import spin_node
 from .bag.types import project_typestore, ros_message_class
 from .live import ChannelSpec, DataClock, RateLimiter, SchemaError, TopicSelector, channel_spec
 
@@ -53,16 +57,20 @@ class LiveViewNode(Node):
                                             context=self.fox_context)
         self.get_logger().info(f"live view on ws://{p['host']}:{self.server.port}")
         self.channels: dict[str, tuple[foxglove.Channel, ChannelSpec]] = {}
+        self._types: dict[str, str] = {}
+        self._viewer_subs: dict = {}
         self._skipped: set[str] = set()
         self.forwarded: dict[str, int] = {}
         self._discover()
         self.create_timer(float(p["discovery_period_s"]), self._discover)
+        self.create_timer(float(p["subscription_check_period_s"]), self._match_viewers)
 
     def _declare_parameters(self) -> dict:
         defaults = {"host": "127.0.0.1", "port": 8765, "topic_regex": DEFAULT_TOPIC_REGEX,
                     "topics": [], "exclude_regex": "", "discovery_period_s": 1.0,
                     "throttle_regex": "^/hsi/raw/insole_", "throttle_max_rate_hz": 5.0,
-                    "log_time": "data", "reliable_regex": DEFAULT_RELIABLE_REGEX, "queue_depth": 50}
+                    "log_time": "data", "reliable_regex": DEFAULT_RELIABLE_REGEX, "queue_depth": 50,
+                    "subscription_check_period_s": 0.2}
         values = {}
         for name, default in defaults.items():
             # An empty list has no inferable type; say it is a string array.
@@ -91,11 +99,23 @@ class LiveViewNode(Node):
                                  data=spec.schema_text.encode())
         channel = foxglove.Channel(topic, schema=schema, message_encoding="cdr",
                                    context=self.fox_context)
-        self.create_subscription(ros_message_class(msgtype), topic,
-                                 lambda data, t=topic: self._on_message(t, data),
-                                 self._qos(topic), raw=True)
         self.channels[topic] = (channel, spec)
-        self.get_logger().info(f"forwarding {topic} ({msgtype})")
+        self._types[topic] = msgtype
+        self.get_logger().info(f"offering {topic} ({msgtype})")
+        self._match_viewers()
+
+    def _match_viewers(self) -> None:
+        """Subscribe the topics a viewer is watching; drop those nobody watches."""
+        for topic, (channel, _) in self.channels.items():
+            watched = channel.has_sinks()
+            if watched and topic not in self._viewer_subs:
+                self._viewer_subs[topic] = self.create_subscription(
+                    ros_message_class(self._types[topic]), topic,
+                    lambda data, t=topic: self._on_message(t, data), self._qos(topic), raw=True)
+                self.get_logger().info(f"forwarding {topic}: a viewer subscribed")
+            elif not watched and topic in self._viewer_subs:
+                self.destroy_subscription(self._viewer_subs.pop(topic))
+                self.get_logger().info(f"stopped {topic}: no viewer")
 
     def _qos(self, topic: str) -> QoSProfile:
         """Transient-local (trial info) when every publisher offers it, so a viewer opened
@@ -143,12 +163,5 @@ def main(args=None) -> int:
         print(f"foxglove_bridge: cannot start the live view: {exc}", file=sys.stderr)
         rclpy.shutdown()
         return 1
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    spin_node(node)
     return 0

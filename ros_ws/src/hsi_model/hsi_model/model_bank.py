@@ -213,13 +213,12 @@ class ModelBank:
     def _code_forces(self, pacing: np.ndarray) -> dict[str, np.ndarray]:
         # Hold the last valid pacing through NaN samples; before any (and without a
         # target pacing), only the weight acts.
-        p = pacing.copy()
-        last = self._last_pacing
-        for k in range(p.size):
-            if np.isfinite(p[k]) and p[k] > 0:
-                last = p[k]
-            p[k] = last
-        self._last_pacing = last
+        valid = np.isfinite(pacing) & (pacing > 0)
+        held = np.concatenate([[self._last_pacing], np.where(valid, pacing, np.nan)])
+        idx = np.maximum.accumulate(np.where(np.r_[True, valid], np.arange(held.size), 0))
+        p = held[idx][1:]
+        if p.size:
+            self._last_pacing = float(p[-1])
         dphase = 2 * np.pi * np.nan_to_num(p) / self._fs
         phase = self._phase + np.cumsum(dphase) - dphase
         self._phase = float(phase[-1] + dphase[-1]) if p.size else self._phase
@@ -241,5 +240,7 @@ class ModelBank:
             if spec.kind.upper() != "MSMD":
                 continue
             f, xi = system_properties(*model.coupled_matrices(last[:1]))
-            tracker = self._trackers.setdefault(spec.name, bare_bridge_tracker(model.bridge))
+            if spec.name not in self._trackers:
+                self._trackers[spec.name] = bare_bridge_tracker(model.bridge)
+            tracker = self._trackers[spec.name]
             self.tracking[spec.name] = tracker.update(f, xi)

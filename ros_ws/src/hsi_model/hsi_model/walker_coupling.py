@@ -172,6 +172,12 @@ class MovingSpringMassDamper:
         self._m = np.array([p.mass_kg for p in self.pedestrians])
         self._k = np.array([p.stiffness_n_m for p in self.pedestrians])
         self._c = np.array([p.damping_n_s_m for p in self.pedestrians])
+        b = self.bridge
+        # Bridge and bodies side by side, each body on its own spring and damper: the
+        # coupled matrices add the φ-dependent terms to these (per time, for tracking).
+        self._uncoupled = (scipy.linalg.block_diag(b.mass_matrix(), np.diag(self._m)),
+                           scipy.linalg.block_diag(b.damping_matrix(), np.diag(self._c)),
+                           scipy.linalg.block_diag(b.stiffness_matrix(), np.diag(self._k)))
 
     @property
     def n_walkers(self) -> int:
@@ -217,15 +223,15 @@ class MovingSpringMassDamper:
     def coupled_matrices(self, x_m: np.ndarray, v_m_s: np.ndarray):
         """Symmetric M, C, K of bridge + bodies at the given positions (eq 2.50–2.57 with
         the body acceleration eliminated from the bridge rows)."""
-        b, nb = self.bridge, self.nb
-        phi = b.shape(np.atleast_1d(x_m))                        # (nw, nb)
-        m = scipy.linalg.block_diag(b.mass_matrix(), np.diag(self._m))
+        nb = self.nb
+        phi = self.bridge.shape(np.atleast_1d(x_m))               # (nw, nb)
+        m, c0, k0 = self._uncoupled
 
-        def couple(bridge_part, coeff):
-            out = scipy.linalg.block_diag(bridge_part, np.diag(coeff))
+        def couple(base, coeff):
+            out = base.copy()
             out[:nb, :nb] += (phi.T * coeff) @ phi
             out[:nb, nb:] = -(phi.T * coeff)
             out[nb:, :nb] = -(phi.T * coeff).T
             return out
 
-        return m, couple(b.damping_matrix(), self._c), couple(b.stiffness_matrix(), self._k)
+        return m, couple(c0, self._c), couple(k0, self._k)
