@@ -5,7 +5,14 @@ model bank with MF/MF-code/MSMD/EMF, live comparison, recorder, Foxglove live vi
 probe that timestamps, on one clock, each raw load-cell block, each model's prediction of
 that block and the comparison update covering it. Prints p50/p99 latency (target p99 < 50 ms)
 and the suite's CPU time as a fraction of the 2 cores (target < 50 %), as ratios to target.
+
+The live view subscribes a topic only while a viewer watches it. By default no viewer is
+connected (the lab's trial without anyone watching); with --viewer a WebSocket client
+(bench/live_viewer.py, standing in for the Foxglove app) subscribes to every channel, so
+the live view forwards everything. The viewer's own CPU is printed apart, not in the suite's.
+Run: source scripts/env.sh && .venv/bin/python bench/bench_live.py [--viewer]
 """
+import argparse
 import json
 import os
 import random
@@ -34,6 +41,9 @@ def cpu_seconds(pid: int) -> float:
 
 
 def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--viewer", action="store_true", help="a viewer subscribed to every live-view channel")
+    args = ap.parse_args()
     print(machine_speed.report(), flush=True)
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
                ROS_DOMAIN_ID=str(random.randrange(150, 230)))
@@ -55,6 +65,12 @@ def main() -> int:
                               str(tmp / "probe.json"), "--duration", "70"], env=env,
                              stdout=subprocess.PIPE, text=True)
     assert probe.stdout.readline().strip() == "READY"
+    viewer = None
+    if args.viewer:
+        viewer = subprocess.Popen([sys.executable, str(REPO / "bench" / "live_viewer.py"), "--url",
+                                   "ws://127.0.0.1:18765", "--stop-file", str(tmp / "stop_viewer")],
+                                  env=env, stdout=subprocess.PIPE, text=True)
+        assert viewer.stdout.readline().strip() == "READY"
     time.sleep(3.0)
     cpu0 = {n: cpu_seconds(p.pid) for n, p in procs.items()}
     sim = subprocess.Popen([lib("hsi_acquisition", "sim_node"), "--ros-args", "--params-file",
@@ -69,6 +85,12 @@ def main() -> int:
     wall = time.monotonic() - t0
     cpu = {n: cpu_seconds(p.pid) - cpu0[n] for n, p in procs.items()}
     cpu["sim_lab"] = sim_cpu
+    viewer_report = None
+    if viewer is not None:
+        viewer_cpu = cpu_seconds(viewer.pid)
+        (tmp / "stop_viewer").touch()
+        viewer_report = json.loads(viewer.communicate(timeout=60)[0].strip().splitlines()[-1])
+        viewer_report["cpu_s"] = viewer_cpu
     for p in procs.values():
         os.killpg(p.pid, signal.SIGINT)
     for p in procs.values():
@@ -107,6 +129,12 @@ def main() -> int:
     print("CPU seconds: " + ", ".join(f"{n} {c:.1f}" for n, c in cpu.items()))
     print(f"suite CPU share of 2 cores: {100 * share:.1f} %")
     print(f"RATIO target / CPU share: {0.5 / share:.2f}   (>= 1 meets < 50 %)")
+    if viewer_report is not None:
+        n = sum(viewer_report["messages"].values())
+        print(f"viewer (not in the suite): {n} messages on {len(viewer_report['messages'])} of "
+              f"{viewer_report['channels']} channels, its CPU {viewer_report['cpu_s']:.1f} s")
+    else:
+        print("no viewer connected (--viewer: one subscribed to every channel)")
     return 0
 
 

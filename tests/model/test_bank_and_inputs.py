@@ -142,3 +142,21 @@ def test_cli_runs_scenario_and_writes_outputs(tmp_path, capsys):
     assert m["max_abs_acceleration_m_s2"] == pytest.approx(np.max(np.abs(data[:, 2])))
     assert png.stat().st_size > 1000
     assert main(["--preset", "nowhere"]) == 2
+
+
+@pytest.mark.parametrize("interval_s, expected", [(0.1, 10), (0.0, 50)])
+def test_bank_tracks_system_properties_at_the_interval_of_data_time(interval_s, expected):
+    fs = 500.0
+    _, g, x = walk(fs, 2.0)
+    g, x = g[250:], x[250:]                             # on the deck throughout
+    bank = ModelBank(ModelBankConfig("monash", 76.0, tracking_interval_s=interval_s))
+    tracked = []
+    for s in range(0, 500, 10):                        # 1 s in 10-sample blocks
+        bank.step(s, fs, g[s:s + 10], x[s:s + 10], 1.87)
+        if bank.tracking:
+            tracked.append(s)
+            f_hz, xi = bank.tracking["MSMD_calibrated"]
+            assert 0.5 * bank.bridge.frequencies_hz[0] < f_hz < 1.5 * bank.bridge.frequencies_hz[0]
+            assert 0 < xi < 0.5
+    assert len(tracked) == expected
+    assert tracked[0] == 0                              # the first block is always tracked

@@ -17,3 +17,6 @@ model:
     # Used until a trial info arrives, or when it names an unknown preset / no mass.
     default_preset: "monash"
     default_subject_mass_kg: 75.0
+    # Data time between tracked system frequency/damping updates (/hsi/model/system), s;
+    # one eigen-analysis of the coupled system each. 0 = every block.
+    tracking_interval_s: 0.1

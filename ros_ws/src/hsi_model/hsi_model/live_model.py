@@ -52,6 +52,7 @@ class LiveSettings:
     default_preset: str = "monash"
     default_subject_mass_kg: float = 75.0
     max_pending_blocks: int = 200
+    tracking_interval_s: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -219,7 +220,8 @@ class LiveModel:
         target = t.target_pacing_hz if t else None
         try:
             self.bank = ModelBank(ModelBankConfig(preset, mass, s.accelerometer_x_m, s.models,
-                                                  n_modes=s.n_modes, target_pacing_hz=target))
+                                                  n_modes=s.n_modes, target_pacing_hz=target,
+                                                  tracking_interval_s=s.tracking_interval_s))
         except ModelError as exc:
             self.warnings.append(f"cannot build the models: {exc}")
             return None

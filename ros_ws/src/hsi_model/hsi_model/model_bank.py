@@ -76,7 +76,9 @@ class ModelBankConfig:
     """preset: a preset name or BridgePreset; accelerometer_x_m: default the preset's;
     subject_mass_kg: walker mass; n_modes: modes of the modal bridge; max_gap_s: longest
     gap bridged by free vibration; method: "exact" or "newmark"; target_pacing_hz: pacing
-    used by the code forces until a measured pacing is known (None = weight only)."""
+    used by the code forces until a measured pacing is known (None = weight only);
+    tracking_interval_s: data time between system-property updates (eigen-analysis of the
+    coupled system, thesis 2.5.2), 0 = every block."""
 
     preset: str | BridgePreset
     subject_mass_kg: float
@@ -86,6 +88,7 @@ class ModelBankConfig:
     max_gap_s: float = 10.0
     method: str = "exact"
     target_pacing_hz: float | None = None
+    tracking_interval_s: float = 0.1
 
 
 @dataclass(frozen=True)
@@ -100,8 +103,9 @@ class Prediction:
 class ModelBank:
     """Steps the configured models block by block (see module docstring).
 
-    After each step, ``tracking[name] = (f_Hz, ξ)`` holds the bridge mode of the coupled
-    system (MSMD models) with the walker at its last position in the block (thesis 2.5.2).
+    After a step, ``tracking[name] = (f_Hz, ξ)`` holds the bridge mode of the coupled
+    system (MSMD models) with the walker at its last position in the block (thesis 2.5.2),
+    when an update was due (every tracking_interval_s of data time); else it is empty.
     """
 
     config: ModelBankConfig
@@ -130,6 +134,7 @@ class ModelBank:
         self._phase = 0.0
         self._last_pacing = self._target_pacing
         self._trackers: dict = {}
+        self._next_track: int | None = None
 
     @property
     def model_names(self) -> list[str]:
@@ -141,6 +146,7 @@ class ModelBank:
         self._next, self._phase, self._last_pacing = None, 0.0, self._target_pacing
         self.tracking.clear()
         self._trackers.clear()
+        self._next_track = None
 
     @property
     def next_index(self) -> int | None:
@@ -172,7 +178,11 @@ class ModelBank:
             # Models: positive down. Published/returned: positive up (accelerometer sign).
             out[spec.name] = Prediction(-resp.acceleration_m_s2[:, 0], -resp.displacement_m[:, 0])
         self._next = int(first_index) + force.size
-        self._track(x)
+        self.tracking.clear()
+        last_index = self._next - 1
+        if self._next_track is None or last_index >= self._next_track:
+            self._track(x)
+            self._next_track = last_index + max(1, int(round(self.config.tracking_interval_s * self._fs)))
         return out
 
     # -- internals -------------------------------------------------------------------

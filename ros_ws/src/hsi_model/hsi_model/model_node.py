@@ -45,6 +45,7 @@ class ModelNode(Node):
         self.declare_parameter("preset_override", "")
         self.declare_parameter("default_preset", "monash")
         self.declare_parameter("default_subject_mass_kg", 75.0)
+        self.declare_parameter("tracking_interval_s", 0.1)
         self.pub_pred = self.create_publisher(ModelPrediction, MODEL_PREDICTIONS, block_qos())
         self.pub_sys = self.create_publisher(SystemProperties, MODEL_SYSTEM, block_qos())
         self.pub_diag = self.create_publisher(DiagnosticArray, DIAGNOSTICS, 50)
@@ -68,7 +69,8 @@ class ModelNode(Node):
                             accelerometer_x_m=acc_x if acc_x >= 0 else None,
                             preset_override=str(p("preset_override").value),
                             default_preset=str(p("default_preset").value),
-                            default_subject_mass_kg=float(p("default_subject_mass_kg").value))
+                            default_subject_mass_kg=float(p("default_subject_mass_kg").value),
+                            tracking_interval_s=max(0.0, float(p("tracking_interval_s").value)))
 
     # -- callbacks: convert, hand to LiveModel, publish ------------------------------------
     def _on_trial_info(self, msg: TrialInfo) -> None:
