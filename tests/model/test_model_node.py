@@ -85,7 +85,11 @@ def test_node_predictions_equal_offline_bank_every_block(tmp_path):
     # The walker is on the deck: a real response, not zeros.
     assert np.max(np.abs(preds[("good", "MSMD_calibrated", 2000)][0])) > 1e-3
     msmd = [s for s in systems if s["model"] == "MSMD_calibrated"]
-    assert len(msmd) == len(firsts)
+    # tracked every 0.1 s of data time (model_node.yaml tracking_interval_s), at block ends
+    every = int(round(0.1 * plan.FS_HZ))
+    assert len(msmd) == n // every
+    gaps = np.diff([s["sample_index"] for s in msmd])
+    assert np.all(gaps == every)
     mid = min(msmd, key=lambda s: abs(s["sample_index"] / plan.FS_HZ - (0.5 + 4.35 / 1.2)))
     # Off the deck: the bare bridge. At mid-span the calibrated body (f_p = f_1/3, α < 1) sits
     # below the bridge mode, which it pushes up in frequency and damps (thesis 2.5.2, 7.5).

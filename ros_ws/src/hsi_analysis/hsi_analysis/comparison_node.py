@@ -139,7 +139,7 @@ class ComparisonNode(Node):
 
     def _publish(self, r: ModelComparison) -> None:
         self._published_upto[r.model] = r.sample_index + 1
-        fields = asdict(r)
+        fields = dict(vars(r))        # flat numbers: no need for asdict's deep copy
         fields["trial_id"] = self.trial_id
         fields["header"] = {"stamp": data_stamp(r.sample_index, self.fs_hz), "frame_id": "bridge"}
         self.pub.publish(fill_message(ComparisonMetrics(), fields))

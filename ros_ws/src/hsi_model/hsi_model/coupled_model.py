@@ -128,23 +128,25 @@ class CoupledBridgeModel:
         n = force.shape[0]
         if n == 0:
             return self._empty(block)
-        on = np.isfinite(pos) & np.isfinite(force) & (pos >= 0) & (pos <= self.bridge.span_m)
+        # NaN positions compare False: off the deck.
+        on = (pos >= 0) & (pos <= self.bridge.span_m) & np.isfinite(force)
         g = np.where(on, force, 0.0)
         x = np.where(on, pos, np.nan)
         # Only the moving mass's Coriolis terms need the walker speed.
-        v = self._speeds(x) if self.coupling.uses_speed else np.zeros_like(x)
+        v = self._speeds(x) if self.coupling.uses_speed else None
         if self._is_msmd and self.solver != "general":
             z_all, sigma_all, f_bridge = self._recurse_msmd(block.first_index, g, x)
         elif self.coupling.n_interaction == 0 and self.solver == "compiled":
             z_all, sigma_all, f_bridge = self._recurse_forced(block.first_index, g, x)
         else:
-            terms = self.coupling.terms(x, v)
+            terms = self.coupling.terms(x, np.zeros_like(x) if v is None else v)
             pg_force = (terms.pg @ g[..., None])[..., 0]
             z_all, sigma_all = self._recurse(block.first_index, g, pg_force, terms)
             nb = self._nb
             f_bridge = pg_force[:, :nb] + (terms.ps[:, :nb] @ sigma_all[..., None])[..., 0]
-        self._state.last_x = x[-1].copy()
-        self._state.last_v = v[-1].copy()
+        if v is not None:
+            self._state.last_x = x[-1].copy()
+            self._state.last_v = v[-1].copy()
         return self._response(block, g, on, z_all, sigma_all, f_bridge)
 
     # -- internals -------------------------------------------------------------------
@@ -186,7 +188,7 @@ class CoupledBridgeModel:
         """No interaction (MF, EMF): the compiled first-order-hold recursion alone."""
         nb, nd = self._nb, self._n_dof
         phi_rows = shape_rows(self.bridge, x)                              # (n, nw, nb)
-        f_bridge = np.einsum("kwb,kw->kb", phi_rows, g)
+        f_bridge = phi_rows[:, 0] * g if g.shape[1] == 1 else np.einsum("kwb,kw->kb", phi_rows, g)
         pg_force = f_bridge if nd == nb else np.pad(f_bridge, ((0, 0), (0, nd - nb)))
         start = self._start_state(first_index, g.shape[1], np.zeros(0), pg_force[0], np.zeros((nd, 0)))
         s, sp = self._state, self._sparse
