@@ -50,7 +50,8 @@ def main():
     preds, systems, diags = [], [], []
     node.create_subscription(ModelPrediction, MODEL_PREDICTIONS, preds.append, block_qos())
     node.create_subscription(SystemProperties, MODEL_SYSTEM, systems.append, block_qos())
-    node.create_subscription(DiagnosticArray, DIAGNOSTICS, lambda msg: diags.extend(s.message for s in msg.status), 50)
+    # Deep enough that no early warning is pushed out while this feeder is busy sending.
+    node.create_subscription(DiagnosticArray, DIAGNOSTICS, lambda msg: diags.extend(s.message for s in msg.status), 1000)
     deadline = time.monotonic() + 60
     ready = lambda: all(p.get_subscription_count() > 0 for p, _ in pubs.values()) and \
         node.count_publishers(MODEL_PREDICTIONS) > 0 and node.count_publishers(DIAGNOSTICS) > 0
@@ -72,7 +73,7 @@ def main():
             # Trial info and events travel on other topics: let them land before the blocks.
             _spin_for(node, 0.3)
         elif kind == "grf":
-            rclpy.spin_once(node, timeout_sec=period)
+            _spin_for(node, period)     # every callback that is ready, not just one
     quiet_until = time.monotonic() + 3.0
     last = len(preds)
     while time.monotonic() < quiet_until:
