@@ -75,7 +75,9 @@ def test_monitor_screen_on_a_tty(tmp_path):
         assert "f = 5.430 Hz" in screen
         # Ctrl-C: a clean exit
         os.killpg(monitor.pid, signal.SIGINT)
-        assert monitor.wait(timeout=15) == 0
+        rc = monitor.wait(timeout=15)
+        tail = _read_pty(master, monitor, 1.0, lambda _: False)     # what it printed on exit
+        assert rc == 0, ANSI.sub("", tail)[-3000:]
     finally:
         os.close(master)
         for proc in reversed(procs):

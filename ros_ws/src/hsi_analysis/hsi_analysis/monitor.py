@@ -133,14 +133,28 @@ def main(argv: list[str] | None = None) -> int:
                 break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:  # noqa: BLE001
+        # Ctrl-C shuts the ROS context down from rclpy's signal handler; a call already
+        # under way can then fail with "context is invalid". That is the requested exit.
+        if rclpy.ok():
+            raise
     finally:
         if screen is not None:
             screen.draw(state)
+        _close(executor, node)
+    return 0
+
+
+def _close(executor, node) -> None:
+    """Shut down; errors from an already shut-down context (Ctrl-C) are not failures."""
+    try:
         executor.shutdown()
         node.destroy_node()
+    except Exception:  # noqa: BLE001
         if rclpy.ok():
-            rclpy.shutdown()
-    return 0
+            raise
+    if rclpy.ok():
+        rclpy.shutdown()
 
 
 def _has_data(state: MonitorState) -> bool:
