@@ -26,6 +26,8 @@ def _assert_same(fast, ref):
 @pytest.mark.parametrize("formulation", ["modal", "fe"])
 def test_compiled_equals_numpy_reference_single_walker(kind, formulation):
     _, g, x = crossing(FS, 1.1)
+    g = g.copy()
+    g[1000:1030] = np.nan       # no usable force: the walker counts as off the deck
     bridge = modal_example(6) if formulation == "modal" else fe_example(6)
     opts = {"pacing_hz": 2.0} if kind == "EMF" else {}
     peds = None if kind == "MF" else [WALKER]

@@ -67,43 +67,93 @@ def _step_rows(indptr, indices, data, z, f_prev, f_now, r):
 
 
 @njit(cache=True)
-def lti_block(indptr, indices, data, z0, force_prev, force, start):
-    """z_k = Φ z_{k−1} + Γa f_{k−1} + Γb f_k for k = start … n−1 (first-order-hold step).
-
-    indptr/indices/data: SparseStep [Φ | Γa | Γb]; z0 (nz) the state of sample start−1
-    and force_prev (nd) its force; force (n, nd) forces on the base DOFs, N.
-    Returns z (n, nz); rows before start are zero.
-    """
-    n = force.shape[0]
-    nz = z0.shape[0]
-    out = np.zeros((n, nz))
-    z = z0.copy()
-    r = np.empty(nz)
-    fp = force_prev.copy()
-    for k in range(start, n):
-        _step_rows(indptr, indices, data, z, fp, force[k], r)
-        z[:] = r
-        out[k] = r
-        fp[:] = force[k]
-    return out
+def _deck_forces(pos, force, span_m, k, g, on):
+    """g_i = G_i where walker i is on the deck with a finite force (on_i), else 0 and off:
+    a walker without a usable force is not on the bridge. NaN positions compare False."""
+    for i in range(g.shape[0]):
+        p = pos[k, i]
+        f = force[k, i]
+        on[i] = p >= 0.0 and p <= span_m and np.isfinite(f)
+        g[i] = f if on[i] else 0.0
 
 
 @njit(cache=True)
-def msmd_block(indptr, indices, data, gb_indptr, gb_indices, gb_data, z0, sigma0, force_prev,
-               shape_rows, force, stiffness_n_m, damping_n_s_m, start):
-    """MSMD walkers (thesis eq 2.37–2.40) for k = start … n−1, the implicit solve per sample.
+def _outputs(z, f_bridge, z_map, acc_force_map, row):
+    """[d, v, a] at the output points (3 × n_points) = z @ z_map, plus the bridge force's
+    share of the acceleration f_b @ acc_force_map (CoupledBridgeModel._output_maps)."""
+    npnt = acc_force_map.shape[1]
+    for c in range(z_map.shape[1]):
+        acc = 0.0
+        for i in range(z.shape[0]):
+            acc += z[i] * z_map[i, c]
+        row[c] = acc
+    for c in range(npnt):
+        acc = 0.0
+        for b in range(f_bridge.shape[0]):
+            acc += f_bridge[b] * acc_force_map[b, c]
+        row[2 * npnt + c] += acc
+
+
+@njit(cache=True)
+def forced_block(indptr, indices, data, z0, force_prev, shape_rows, pos, force, span_m,
+                 z_map, acc_force_map, start):
+    """MF/EMF: z_k = Φ z_{k−1} + Γa f_{k−1} + Γb f_k (first-order hold) for k ≥ start, with
+    f_k = Σ_i φ_i G_i on the bridge DOFs (bodies, if any, carry no force).
+
+    indptr/indices/data: SparseStep [Φ | Γa | Γb]; z0 (nz) and force_prev (nd) belong to
+    sample start−1 (rows before start keep z0: the rest state). shape_rows (n, nw, nb) φ_i,
+    zero off the deck; pos, force (n, nw) walker position m and force N.
+    Returns z (n, nz), outputs [d, v, a] (n, 3 n_points), deck force G (n, nw) and the
+    last sample's base force (nd).
+    """
+    n, nw, nb = shape_rows.shape
+    nz, nd = z0.shape[0], force_prev.shape[0]
+    z_out = np.empty((n, nz))
+    out = np.empty((n, z_map.shape[1]))
+    g_out = np.empty((n, nw))
+    z = z0.copy()
+    fp = force_prev.copy()
+    fn = np.zeros(nd)
+    r = np.empty(nz)
+    g = np.empty(nw)
+    on = np.empty(nw, dtype=np.bool_)
+    for k in range(n):
+        _deck_forces(pos, force, span_m, k, g, on)
+        for b in range(nb):
+            acc = 0.0
+            for i in range(nw):
+                acc += shape_rows[k, i, b] * g[i]
+            fn[b] = acc
+        if k >= start:
+            _step_rows(indptr, indices, data, z, fp, fn, r)
+            z[:] = r
+        z_out[k] = z
+        _outputs(z, fn[:nb], z_map, acc_force_map, out[k])
+        g_out[k] = g
+        fp[:] = fn
+    return z_out, out, g_out, fp
+
+
+@njit(cache=True)
+def msmd_block(indptr, indices, data, gb_indptr, gb_indices, gb_data, z0, force_prev,
+               shape_rows, pos, force, span_m, stiffness_n_m, damping_n_s_m, z_map, acc_force_map, start):
+    """MSMD walkers (thesis eq 2.37–2.40) for k ≥ start, the implicit solve per sample.
 
     State z = [q (nb); y (nw); q̇ (nb); ẏ (nw)]; base step of the bridge plus free body
-    masses in SparseStep form. shape_rows (n, nw, nb) φ_i at each walker, zero off the deck;
-    force (n, nw) G_i. Per walker Pg = [φ_i; 0], Ps = [−φ_i; e_i] and
-    σ_i = k_i(φ_iᵀq − y_i) + c_i(φ_iᵀq̇ − ẏ_i). z0, sigma0 and force_prev (nd: the total
-    base force Pg G + Ps σ) belong to sample start−1. Returns z (n, nz), σ (n, nw).
+    masses in SparseStep form. shape_rows (n, nw, nb) φ_i, zero off the deck; pos, force
+    (n, nw). Per walker Pg = [φ_i; 0], Ps = [−φ_i; e_i] and
+    σ_i = k_i(φ_iᵀq − y_i) + c_i(φ_iᵀq̇ − ẏ_i). z0 and force_prev (nd: the total base force
+    Pg G + Ps σ) belong to sample start−1; rows before start keep z0 with σ = 0 (rest).
+    Returns z (n, nz), σ (n, nw), outputs [d, v, a] (n, 3 n_points), contact force
+    G − σ on the deck (n, nw, 0 off it) and the last sample's total base force (nd).
     """
     n, nw, nb = shape_rows.shape
     nz = z0.shape[0]
     nd = nz // 2
-    z_out = np.zeros((n, nz))
+    z_out = np.empty((n, nz))
     s_out = np.zeros((n, nw))
+    out = np.empty((n, z_map.shape[1]))
+    contact = np.zeros((n, nw))
     z = z0.copy()
     f_prev = force_prev.copy()
     f_now = np.empty(nd)
@@ -111,42 +161,54 @@ def msmd_block(indptr, indices, data, gb_indptr, gb_indices, gb_data, z0, sigma0
     y = np.empty((nw, nz))               # Γb Ps_i, one row per walker
     ps = np.zeros(nd)
     lhs = np.empty((nw, nw))
-    rhs = np.empty(nw)
-    for k in range(start, n):
-        phi = shape_rows[k]
+    rhs = np.zeros(nw)
+    g = np.empty(nw)
+    on = np.empty(nw, dtype=np.bool_)
+    phi = np.empty((nw, nb))
+    for k in range(n):
+        _deck_forces(pos, force, span_m, k, g, on)
+        for i in range(nw):
+            for b in range(nb):
+                phi[i, b] = shape_rows[k, i, b] if on[i] else 0.0
         f_now[:] = 0.0
         for i in range(nw):
             for b in range(nb):
-                f_now[b] += phi[i, b] * force[k, i]
-        _step_rows(indptr, indices, data, z, f_prev, f_now, r)
-        for i in range(nw):
-            ps[:nb] = -phi[i]
-            ps[nb:] = 0.0
-            ps[nb + i] = 1.0
-            for row in range(nz):
-                acc = 0.0
-                for p in range(gb_indptr[row], gb_indptr[row + 1]):
-                    acc += gb_data[p] * ps[gb_indices[p]]
-                y[i, row] = acc
-        for a in range(nw):
-            rhs[a] = _interaction(r, phi[a], a, nb, nd, stiffness_n_m[a], damping_n_s_m[a])
-            for m in range(nw):
-                lhs[a, m] = (1.0 if a == m else 0.0) - _interaction(
-                    y[m], phi[a], a, nb, nd, stiffness_n_m[a], damping_n_s_m[a])
-        _solve_in_place(lhs, rhs)
-        for i in range(nz):
-            acc = r[i]
-            for m in range(nw):
-                acc += y[m, i] * rhs[m]
-            z[i] = acc
-            z_out[k, i] = acc
+                f_now[b] += phi[i, b] * g[i]
+        if k >= start:
+            _step_rows(indptr, indices, data, z, f_prev, f_now, r)
+            for i in range(nw):
+                ps[:nb] = -phi[i]
+                ps[nb:] = 0.0
+                ps[nb + i] = 1.0
+                for row in range(nz):
+                    acc = 0.0
+                    for p in range(gb_indptr[row], gb_indptr[row + 1]):
+                        acc += gb_data[p] * ps[gb_indices[p]]
+                    y[i, row] = acc
+            for a in range(nw):
+                rhs[a] = _interaction(r, phi[a], a, nb, nd, stiffness_n_m[a], damping_n_s_m[a])
+                for m in range(nw):
+                    lhs[a, m] = (1.0 if a == m else 0.0) - _interaction(
+                        y[m], phi[a], a, nb, nd, stiffness_n_m[a], damping_n_s_m[a])
+            _solve_in_place(lhs, rhs)
+            for i in range(nz):
+                acc = r[i]
+                for m in range(nw):
+                    acc += y[m, i] * rhs[m]
+                z[i] = acc
+        else:
+            rhs[:] = 0.0
         f_prev[:] = f_now
         for m in range(nw):
             s_out[k, m] = rhs[m]
             for b in range(nb):
                 f_prev[b] -= phi[m, b] * rhs[m]
             f_prev[nb + m] += rhs[m]
-    return z_out, s_out
+            if on[m]:
+                contact[k, m] = g[m] - rhs[m]
+        z_out[k] = z
+        _outputs(z, f_prev[:nb], z_map, acc_force_map, out[k])
+    return z_out, s_out, out, contact, f_prev
 
 
 @njit(cache=True)

@@ -19,7 +19,7 @@ import numpy as np
 
 from .errors import BlockError, ConfigurationError, require_positive
 from .interface import ResponseBlock, WalkerBlock, as_walker_arrays
-from .compiled_recursions import SparseStep, implicit_block, lti_block, msmd_block
+from .compiled_recursions import SparseStep, forced_block, implicit_block, msmd_block
 from .implicit_stepping import BridgeDofMsmd, RecursionInputs, general_run
 from .time_stepping import step_matrices
 from .walker_coupling import MovingSpringMassDamper, shape_rows
@@ -39,6 +39,7 @@ class _State:
     last_x: np.ndarray
     last_v: np.ndarray
     next_index: int
+    total_force: np.ndarray | None = None     # Pg G + Ps σ of the last sample (fused kernels)
 
 
 @dataclass
@@ -128,16 +129,16 @@ class CoupledBridgeModel:
         n = force.shape[0]
         if n == 0:
             return self._empty(block)
+        if self.solver == "compiled" and (self._is_msmd or self.coupling.n_interaction == 0):
+            return self._step_fused(block, force, pos)
         # NaN positions compare False: off the deck.
         on = (pos >= 0) & (pos <= self.bridge.span_m) & np.isfinite(force)
         g = np.where(on, force, 0.0)
         x = np.where(on, pos, np.nan)
         # Only the moving mass's Coriolis terms need the walker speed.
         v = self._speeds(x) if self.coupling.uses_speed else None
-        if self._is_msmd and self.solver != "general":
+        if self._msmd is not None:
             z_all, sigma_all, f_bridge = self._recurse_msmd(block.first_index, g, x)
-        elif self.coupling.n_interaction == 0 and self.solver == "compiled":
-            z_all, sigma_all, f_bridge = self._recurse_forced(block.first_index, g, x)
         else:
             terms = self.coupling.terms(x, np.zeros_like(x) if v is None else v)
             pg_force = (terms.pg @ g[..., None])[..., 0]
@@ -184,18 +185,35 @@ class CoupledBridgeModel:
                              np.full(n_walkers, np.nan), np.zeros(n_walkers), int(first_index))
         return 1
 
-    def _recurse_forced(self, first_index, g, x):
-        """No interaction (MF, EMF): the compiled first-order-hold recursion alone."""
-        nb, nd = self._nb, self._n_dof
-        phi_rows = shape_rows(self.bridge, x)                              # (n, nw, nb)
-        f_bridge = phi_rows[:, 0] * g if g.shape[1] == 1 else np.einsum("kwb,kw->kb", phi_rows, g)
-        pg_force = f_bridge if nd == nb else np.pad(f_bridge, ((0, 0), (0, nd - nb)))
-        start = self._start_state(first_index, g.shape[1], np.zeros(0), pg_force[0], np.zeros((nd, 0)))
+    def _step_fused(self, block: WalkerBlock, force: np.ndarray, pos: np.ndarray) -> ResponseBlock:
+        """MF, EMF and few-walker MSMD: deck mask, forces, recursion and outputs in one
+        compiled call per block (compiled_recursions.forced_block / msmd_block)."""
+        first, n, nd = int(block.first_index), force.shape[0], self._n_dof
+        c = np.ascontiguousarray
+        force, pos = c(force), c(pos)
+        phi_rows = c(shape_rows(self.bridge, pos))                 # zero rows off the deck
+        start = self._start_state(first, force.shape[1], np.zeros(0), np.zeros(nd), np.zeros((nd, 0)))
         s, sp = self._state, self._sparse
-        z_all = lti_block(sp.indptr, sp.indices, sp.data, s.z, s.pg_force, pg_force, start)
-        s.z, s.pg_force = z_all[-1].copy(), pg_force[-1].copy()
-        s.next_index = int(first_index) + g.shape[0]
-        return z_all, np.zeros((g.shape[0], 0)), f_bridge
+        if s.total_force is None:
+            s.total_force = np.zeros(nd)                           # unused: the first sample is at rest
+        span = float(self.bridge.span_m)
+        if self._is_msmd:
+            _, k, cc = self._body
+            z_all, _, out, contact, s.total_force = msmd_block(
+                sp.indptr, sp.indices, sp.data, sp.gb_indptr, sp.gb_indices, sp.gb_data, s.z, s.total_force,
+                phi_rows, pos, force, span, k, cc, self._z_map, self._acc_force_map, start)
+        else:
+            z_all, out, contact, s.total_force = forced_block(
+                sp.indptr, sp.indices, sp.data, s.z, s.total_force, phi_rows, pos, force, span,
+                self._z_map, self._acc_force_map, start)
+        s.z = z_all[-1].copy()
+        s.next_index = first + n
+        npnt = self.output_points_m.size
+        modal = z_all[:, :self._nb] if hasattr(self.bridge, "modal_masses_kg") else None
+        return ResponseBlock(first_index=first, fs_hz=self.fs_hz, output_points_m=self.output_points_m.copy(),
+                             displacement_m=out[:, :npnt], velocity_m_s=out[:, npnt:2 * npnt],
+                             acceleration_m_s2=out[:, 2 * npnt:], contact_force_n=contact,
+                             modal_displacement=modal)
 
     def _recurse(self, first_index, g, pg_force, terms):
         st = self._steps
@@ -225,8 +243,7 @@ class CoupledBridgeModel:
         return z_all, sigma_all
 
     def _recurse_msmd(self, first_index, g, x):
-        """The MSMD recursion, compiled (msmd_block) or in the bridge DOFs (BridgeDofMsmd);
-        same state as _recurse."""
+        """The MSMD recursion in the bridge DOFs (BridgeDofMsmd); same state as _recurse."""
         st, nb, nw = self._steps, self._nb, self.n_walkers
         n, n_state = g.shape[0], 2 * self._n_dof
         phi_rows = shape_rows(self.bridge, x)                               # (n, nw, nb)
@@ -236,17 +253,10 @@ class CoupledBridgeModel:
         # At rest with no interaction force (MSMD has R = 0).
         start = self._start_state(first_index, nw, np.zeros(nw), pg_force[0], np.zeros((self._n_dof, nw)))
         s = self._state
-        if self._msmd is None:
-            sp = self._sparse
-            _, k, c = self._body
-            z_new, s_new = msmd_block(sp.indptr, sp.indices, sp.data, sp.gb_indptr, sp.gb_indices, sp.gb_data,
-                                      s.z, s.sigma, s.pg_force + s.ps @ s.sigma, phi_rows, g, k, c, start)
-            z_all[start:], sigma_all[start:] = z_new[start:], s_new[start:]
-        else:
-            prev_pg = np.vstack([s.pg_force[None], pg_force[:-1]])
-            drive = pg_force @ st.gamma_b.T + prev_pg @ st.gamma_a.T
-            w_prev = -(s.ps[:nb] @ s.sigma)
-            self._msmd.run(s.z, s.sigma, w_prev, phi_rows, drive[:, self._msmd._ib], start, z_all, sigma_all)
+        prev_pg = np.vstack([s.pg_force[None], pg_force[:-1]])
+        drive = pg_force @ st.gamma_b.T + prev_pg @ st.gamma_a.T
+        w_prev = -(s.ps[:nb] @ s.sigma)
+        self._msmd.run(s.z, s.sigma, w_prev, phi_rows, drive[:, self._msmd._ib], start, z_all, sigma_all)
         # The state keeps Ps of the last sample, as the general path does.
         ps_last = np.zeros((self._n_dof, nw))
         ps_last[:nb] = -phi_rows[-1].T
