@@ -60,3 +60,16 @@ def test_bridge_dof_msmd_equals_general_crowd_on_fe_bridge():
     _assert_same(_stream(fast_model, g, x), ref)
     auto = make_model("MSMD", fe, [12.5, 25.0], FS, crowd.pedestrians)
     assert auto.solver == "bridge_dof"
+
+
+@pytest.mark.parametrize("formulation", ["modal", "fe"])
+def test_bridge_dof_msmd_woodbury_form_more_walkers_than_bridge_dofs(formulation):
+    """More walkers on the deck than bridge DOFs: the n_b × n_b (Woodbury) solve is used."""
+    crowd = deterministic_crowd(30, WALKER, 1.25)
+    t = np.arange(10.0, 30.0, 1 / FS)
+    g, x = crowd.forces(t), crowd.positions(t, 50.0)
+    bridge = modal_example(3) if formulation == "modal" else fe_example(2)
+    assert np.max(np.sum(np.isfinite(x), axis=1)) > bridge.n_dof
+    ref = _stream(make_model("MSMD", bridge, [12.5, 25.0], FS, crowd.pedestrians, solver="general"), g, x)
+    fast = _stream(make_model("MSMD", bridge, [12.5, 25.0], FS, crowd.pedestrians, solver="bridge_dof"), g, x)
+    _assert_same(fast, ref)

@@ -320,13 +320,17 @@ def _solve_in_place(a, b):
 @njit(cache=True)
 def bridge_dof_msmd_block(phi_b, ga_b, gb_b, drive_b, hold, zb0, y0, v0, sigma0,
                           p_yy, p_yv, p_vy, p_vv, ga_y, ga_v, gb_y, gb_v, k_n_m, c_n_s_m, a,
-                          sb, u, q, start):
+                          shape_rows, start):
     """The MSMD crowd recursion in the bridge DOFs (implicit_stepping.BridgeDofMsmd).
 
     Bridge part: phi_b (2nb, 2nb), ga_b/gb_b (2nb, nb), drive_b (n, 2nb), hold (2nb) = Γa_b w
     of sample start−1, zb0 (2nb). Bodies (per walker, nw): y0, v0, sigma0 and their 2×2
-    step terms p_*, ga_*, gb_*; k, c, a = 1 + k γb_y + c γb_v. Per sample j: sb (n, nw, 2nb),
-    u (n, nw, nb), q (n, nb, nw). Returns zb (n, 2nb), y, v, σ (n, nw).
+    step terms p_*, ga_*, gb_*; k, c, a = 1 + k γb_y + c γb_v. shape_rows (n, nw, nb) φ_i.
+    Per sample only the walkers on the deck (φ_i ≠ 0) couple, through their nonzero
+    entries of φ_i (4 on an FE deck): the smaller of the n_on × n_on system
+    (diag(a) + U Φᵀ) σ = e and its Woodbury form (I + Φᵀ diag(1/a) U) w = Φᵀ diag(1/a) e
+    (n_b × n_b) is solved, with u_i = [k_i φ_i, c_i φ_i] Γb_b.
+    Returns zb (n, 2nb), y, v, σ (n, nw).
     """
     n, nb2 = drive_b.shape
     nb, nw = nb2 // 2, y0.shape[0]
@@ -340,29 +344,85 @@ def bridge_dof_msmd_block(phi_b, ga_b, gb_b, drive_b, hold, zb0, y0, v0, sigma0,
     rv = np.empty(nw)
     e = np.empty(nw)
     w = np.empty(nb)
+    act = np.empty(nw, dtype=np.int64)              # walkers on the deck this sample
+    nz_count = np.zeros(nw, dtype=np.int64)
+    nz_idx = np.empty((nw, nb), dtype=np.int64)     # their nonzero mode-shape entries
+    u = np.empty((nw, nb))
+    small = np.empty((min(nw, nb), min(nw, nb)))
+    rhs = np.empty(min(nw, nb))
     for jj in range(start, n):
+        phi = shape_rows[jj]
         for i in range(nb2):
             acc = drive_b[jj, i] - h[i]
             for m in range(nb2):
                 acc += phi_b[i, m] * zb[m]
             rb[i] = acc
+        n_on = 0
         for i in range(nw):
             ry[i] = p_yy[i] * y[i] + p_yv[i] * v[i] + ga_y[i] * sigma[i]
             rv[i] = p_vy[i] * y[i] + p_vv[i] * v[i] + ga_v[i] * sigma[i]
+            cnt = 0
             acc = -k_n_m[i] * ry[i] - c_n_s_m[i] * rv[i]
-            for m in range(nb2):
-                acc += sb[jj, i, m] * rb[m]
+            for b in range(nb):
+                if phi[i, b] != 0.0:
+                    nz_idx[i, cnt] = b
+                    cnt += 1
+                    acc += phi[i, b] * (k_n_m[i] * rb[b] + c_n_s_m[i] * rb[nb + b])
+            nz_count[i] = cnt
             e[i] = acc
-        for m in range(nb):
-            acc = 0.0
-            for i in range(nw):
-                acc += q[jj, m, i] * e[i]
-            w[m] = acc
-        for i in range(nw):
-            acc = e[i]
+            if cnt > 0:
+                act[n_on] = i
+                n_on += 1
+        for t in range(n_on):
+            i = act[t]
             for m in range(nb):
-                acc -= u[jj, i, m] * w[m]
-            sigma[i] = acc / a[i]
+                acc = 0.0
+                for q in range(nz_count[i]):
+                    b = nz_idx[i, q]
+                    acc += phi[i, b] * (k_n_m[i] * gb_b[b, m] + c_n_s_m[i] * gb_b[nb + b, m])
+                u[i, m] = acc
+        for i in range(nw):
+            sigma[i] = e[i] / a[i]                     # off the deck: the body on rigid ground
+        w[:] = 0.0
+        if 0 < n_on <= nb:
+            for r_ in range(n_on):
+                i = act[r_]
+                rhs[r_] = e[i]
+                for c_ in range(n_on):
+                    j = act[c_]
+                    acc = a[i] if i == j else 0.0
+                    for q in range(nz_count[j]):
+                        b = nz_idx[j, q]
+                        acc += u[i, b] * phi[j, b]
+                    small[r_, c_] = acc
+            _solve_in_place(small[:n_on, :n_on], rhs[:n_on])
+            for r_ in range(n_on):
+                j = act[r_]
+                sigma[j] = rhs[r_]
+                for q in range(nz_count[j]):
+                    b = nz_idx[j, q]
+                    w[b] += phi[j, b] * rhs[r_]
+        elif n_on > nb:
+            for l in range(nb):
+                for m in range(nb):
+                    small[l, m] = 1.0 if l == m else 0.0
+                rhs[l] = 0.0
+            for t in range(n_on):
+                i = act[t]
+                for q in range(nz_count[i]):
+                    l = nz_idx[i, q]
+                    f = phi[i, l] / a[i]
+                    rhs[l] += f * e[i]
+                    for m in range(nb):
+                        small[l, m] += f * u[i, m]
+            _solve_in_place(small, rhs)
+            w[:] = rhs[:nb]
+            for t in range(n_on):
+                i = act[t]
+                acc = e[i]
+                for m in range(nb):
+                    acc -= u[i, m] * w[m]
+                sigma[i] = acc / a[i]
         for i in range(nb2):
             acc_b, acc_a = 0.0, 0.0
             for m in range(nb):

@@ -15,8 +15,9 @@ arranged, so they agree to round-off (tests/model/test_fast_paths.py ties them t
   bridge plus free body masses, so its step matrices are block-diagonal, and the
   interaction enters the bridge only through w = Φᵀσ (n_b values). The n_w × n_w
   matrix I − SΓbPs is diagonal plus rank n_b: a·I + U Φᵀ with a per walker constant;
-  it is solved through w by an n_b × n_b system (Woodbury form). Best for crowds. The
-  batched set-up is numpy; the per-sample loop is compiled (bridge_dof_msmd_block).
+  it is solved through w by an n_b × n_b system (Woodbury form), or directly when fewer
+  walkers than bridge DOFs are on the deck. Best for crowds. The per-sample loop is
+  compiled (bridge_dof_msmd_block) and uses only the nonzero entries of each φ_i.
 """
 from __future__ import annotations
 
@@ -108,19 +109,12 @@ class BridgeDofMsmd:
         if n <= start:
             return
         sl = slice(start, n)
-        ph = phi_rows[sl]
-        ph_t = np.transpose(ph, (0, 2, 1))                               # (m, nb, nw)
-        sb = np.concatenate([self.k[None, :, None] * ph, self.c[None, :, None] * ph], axis=2)
-        u = sb @ self.gb_b                                                # (m, nw, nb)
-        pa = ph_t / self.a[None, None, :]                                 # Φᵀ diag(1/a)
-        kin = np.linalg.inv(np.eye(self.nb)[None] + pa @ u)
-        q = kin @ pa                                                      # (m, nb, nw)
         c = np.ascontiguousarray
         out_b, out_y, out_v, out_s = bridge_dof_msmd_block(
             self.phi_b, self.ga_b, self.gb_b, c(drive_b[start:]), self.ga_b @ w_prev,
             c(z[self._ib]), c(z[self._iy]), c(z[self._iv]), c(sigma, dtype=float),
             self.p_yy, self.p_yv, self.p_vy, self.p_vv, self.ga_y, self.ga_v, self.gb_y, self.gb_v,
-            self.k, self.c, self.a, c(sb), c(u), c(q), 0)
+            self.k, self.c, self.a, c(phi_rows[start:]), 0)
         z_all[sl, self._ib] = out_b
         z_all[sl, self._iy] = out_y
         z_all[sl, self._iv] = out_v
