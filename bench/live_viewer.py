@@ -29,8 +29,15 @@ def main() -> int:
     args = ap.parse_args()
     print("READY", flush=True)
     t0 = time.monotonic()
-    got = asyncio.run(collect(args.url, EveryTopic(), until=lambda _: args.stop_file.exists(),
-                              timeout_s=args.timeout))
+    while True:     # the live view may still be starting its server
+        try:
+            got = asyncio.run(collect(args.url, EveryTopic(), until=lambda _: args.stop_file.exists(),
+                                      timeout_s=args.timeout))
+            break
+        except OSError:
+            if time.monotonic() - t0 > 60:
+                raise
+            time.sleep(0.5)
     counts = {t: len(v) for t, v in sorted(got.messages.items())}
     print(json.dumps({"wall_s": time.monotonic() - t0, "channels": len(got.channels), "messages": counts}))
     return 0
