@@ -67,14 +67,20 @@ def _step_rows(indptr, indices, data, z, f_prev, f_now, r):
 
 
 @njit(cache=True)
-def _deck_forces(pos, force, span_m, k, g, on):
-    """g_i = G_i where walker i is on the deck with a finite force (on_i), else 0 and off:
-    a walker without a usable force is not on the bridge. NaN positions compare False."""
-    for i in range(g.shape[0]):
+def _deck_load(shape_rows, pos, force, span_m, k, g, on, phi, f):
+    """Sample k on the deck: on_i (walker i on the deck with a finite force; a walker without
+    a usable force is not on the bridge, NaN positions compare False), g_i = G_i where on_i
+    else 0, φ_i = shape_rows[k, i] where on_i else 0, and the base force f = Σ_i φ_i g_i on
+    the bridge DOFs (0 on any body DOFs)."""
+    nw, nb = phi.shape
+    f[:] = 0.0
+    for i in range(nw):
         p = pos[k, i]
-        f = force[k, i]
-        on[i] = p >= 0.0 and p <= span_m and np.isfinite(f)
-        g[i] = f if on[i] else 0.0
+        on[i] = p >= 0.0 and p <= span_m and np.isfinite(force[k, i])
+        g[i] = force[k, i] if on[i] else 0.0
+        for b in range(nb):
+            phi[i, b] = shape_rows[k, i, b] if on[i] else 0.0
+            f[b] += phi[i, b] * g[i]
 
 
 @njit(cache=True)
@@ -113,17 +119,13 @@ def forced_block(indptr, indices, data, z0, force_prev, shape_rows, pos, force, 
     g_out = np.empty((n, nw))
     z = z0.copy()
     fp = force_prev.copy()
-    fn = np.zeros(nd)
+    fn = np.empty(nd)
     r = np.empty(nz)
     g = np.empty(nw)
     on = np.empty(nw, dtype=np.bool_)
+    phi = np.empty((nw, nb))
     for k in range(n):
-        _deck_forces(pos, force, span_m, k, g, on)
-        for b in range(nb):
-            acc = 0.0
-            for i in range(nw):
-                acc += shape_rows[k, i, b] * g[i]
-            fn[b] = acc
+        _deck_load(shape_rows, pos, force, span_m, k, g, on, phi, fn)
         if k >= start:
             _step_rows(indptr, indices, data, z, fp, fn, r)
             z[:] = r
@@ -166,14 +168,7 @@ def msmd_block(indptr, indices, data, gb_indptr, gb_indices, gb_data, z0, force_
     on = np.empty(nw, dtype=np.bool_)
     phi = np.empty((nw, nb))
     for k in range(n):
-        _deck_forces(pos, force, span_m, k, g, on)
-        for i in range(nw):
-            for b in range(nb):
-                phi[i, b] = shape_rows[k, i, b] if on[i] else 0.0
-        f_now[:] = 0.0
-        for i in range(nw):
-            for b in range(nb):
-                f_now[b] += phi[i, b] * g[i]
+        _deck_load(shape_rows, pos, force, span_m, k, g, on, phi, f_now)
         if k >= start:
             _step_rows(indptr, indices, data, z, f_prev, f_now, r)
             for i in range(nw):

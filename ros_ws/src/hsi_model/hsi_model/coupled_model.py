@@ -87,9 +87,11 @@ class CoupledBridgeModel:
         self._sparse = SparseStep.of(self._steps.phi, self._steps.gamma_a, self._steps.gamma_b)
         self._is_msmd = isinstance(self.coupling, MovingSpringMassDamper)
         self._body = self.coupling.body_parameters if self._is_msmd else None
+        # One compiled call per block: MF/EMF (no interaction) and few-walker MSMD.
+        self._fused = self.solver == "compiled" and (self._is_msmd or self.coupling.n_interaction == 0)
         self._msmd = None
         if self.solver == "bridge_dof":
-            _, k, c = self.coupling.body_parameters
+            _, k, c = self._body
             self._msmd = BridgeDofMsmd(self._steps, self._nb, k, c)
 
     def _choose_solver(self, solver: str) -> str:
@@ -129,7 +131,7 @@ class CoupledBridgeModel:
         n = force.shape[0]
         if n == 0:
             return self._empty(block)
-        if self.solver == "compiled" and (self._is_msmd or self.coupling.n_interaction == 0):
+        if self._fused:
             return self._step_fused(block, force, pos)
         # NaN positions compare False: off the deck.
         on = (pos >= 0) & (pos <= self.bridge.span_m) & np.isfinite(force)
