@@ -56,6 +56,22 @@ def test_in_kernel_streams_are_seeded_and_independent():
     assert counts.size == 41 and counts.min() > 0.6 * exact.size / 41
 
 
+def test_two_pass_draws_are_the_one_draw_function_bit_for_bit():
+    """The kernel's draws (generator and index arithmetic in one pass, table reads in a
+    second) equal splitmix64 then kde_draw, one draw at a time, to the last bit."""
+    model = KdeErrorModel.from_samples("insole", np.random.default_rng(3).normal(0, 0.08, 500))
+    table = normal_quantile_table()
+    seeds = np.random.default_rng(2).integers(0, 2 ** 64, 5, dtype=np.uint64, endpoint=False)
+    ours = kernel.draw_many(seeds.copy(), model.samples, model.bandwidth, table, 300)
+    ref = np.empty_like(ours)
+    for j, state in enumerate(seeds):
+        for k in range(ours.shape[0]):
+            state, bits = kernel.splitmix64(np.uint64(state))
+            ref[k, j] = kernel.kde_draw(np.uint64(bits), model.samples, model.bandwidth, table)
+    # draw_many returns the kernel's force factor 1 + ε minus 1
+    np.testing.assert_array_equal(ours, (1.0 + ref) - 1.0)
+
+
 def _amplitude_case():
     from hsi_model.amplitude_dependent import AmplitudeDependence
     fs, f_b = 250.0, 5.57
@@ -111,3 +127,32 @@ def test_filter_cascade_equals_sosfiltfilt(order, kind):
     ref = np.max(np.abs(sosfiltfilt(sos, history, axis=0, padtype="even",
                                     padlen=padlen)[:window]), axis=0)
     np.testing.assert_allclose(ours, ref, rtol=1e-11)
+
+
+def test_even_grid_lookup_equals_the_cell_search():
+    """The coefficient lookup on an evenly spaced grid (cell and fraction from one
+    multiplication) reads the same coefficients as the cell search with divisions, inside
+    the grid and beyond both ends (held), and an uneven grid is not taken for an even one."""
+    rng = np.random.default_rng(7)
+    table_a = np.linspace(0.05, 1.9, 64)
+    grid, coefs = kernel.coefficient_table(
+        1.0 + rng.normal(0, 0.01, 3), 1.0 + rng.normal(0, 0.1, 3), table_a,
+        0.004 + 0.01 * table_a, 5.6 - 0.08 * table_a, 4, 1 / 2.5e4, 1 / 500)
+    inv_step = kernel.inverse_spacing(grid)
+    np.testing.assert_allclose(inv_step, (grid.size - 1) / (grid[-1] - grid[0]), rtol=1e-12)
+    amplitudes = np.concatenate([rng.uniform(0.0, 2.5, 2000), grid[:5], grid[-3:],
+                                 [0.0, 0.05, 1.9, 10.0]])
+    even, searched = np.empty((10, 3)), np.empty((10, 3))
+    for a in amplitudes:
+        for j in range(3):
+            kernel._set_from_table(even, j, a, grid, coefs, inv_step)
+            kernel._set_from_table(searched, j, a, grid, coefs, 0.0)
+        np.testing.assert_allclose(even, searched, rtol=1e-12, atol=0)
+    # beyond the ends the end rows are held
+    kernel._set_from_table(even, 0, -1.0, grid, coefs, inv_step)
+    np.testing.assert_array_equal(even[:, 0], coefs[0, 0])
+    uneven = grid.copy()
+    uneven[10] += 1e-4 * (grid[1] - grid[0])
+    assert kernel.inverse_spacing(uneven) == 0.0
+    assert kernel.inverse_spacing(grid[::-1]) == 0.0
+    assert kernel.inverse_spacing(np.array([1.0])) == 0.0

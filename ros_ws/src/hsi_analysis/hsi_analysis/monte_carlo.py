@@ -368,6 +368,7 @@ def simulate_load_peaks(loads, modal_mass_kg: float, output_shape: float, fs_hz:
         grid, coefs = kernel.coefficient_table(
             f_scale[part], xi_scale[part], *table, coefficient_refine, 1.0 / modal_mass_kg,
             1.0 / fs_hz) if tabulated else (np.zeros(1), np.zeros((1, 1, 1)))
+        inv_step = kernel.inverse_spacing(grid) if tabulated else 0.0
         for u, (_, frequency_hz, damping_ratio), out in zip(forces, loads, outs):
             states = np.zeros(n_j, dtype=np.uint64)
             scale = no_scale
@@ -383,7 +384,7 @@ def simulate_load_peaks(loads, modal_mass_kg: float, output_shape: float, fs_hz:
                              xi_scale[part], *table, dependence is not None,
                              float(frequency_hz), float(damping_ratio), 1.0 / modal_mass_kg,
                              float(output_shape), float(peak_shape), 1.0 / fs_hz, history,
-                             tabulated, grid, coefs)
+                             tabulated, grid, coefs, inv_step)
             window = u.size if n_window is None else int(n_window)
             if sos is None:
                 kernel.peaks(history, window, out[part])

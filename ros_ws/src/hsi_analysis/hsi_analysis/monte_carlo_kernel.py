@@ -144,9 +144,12 @@ def draw_many(states, samples, bandwidth, normal_quantiles, n_t):
     out = np.empty((n_t, states.size))
     scale = np.empty(states.size)
     no_scale = np.ones((1, 1))
+    pick = np.empty(states.size, dtype=np.int64)
+    cell = np.empty(states.size, dtype=np.int64)
+    frac = np.empty(states.size)
     for k in range(n_t):
         _scales(k, SCALE_DRAWN, no_scale, states, samples, bandwidth, normal_quantiles, scale,
-                False)
+                False, pick, cell, frac)
         for j in range(states.size):
             out[k, j] = scale[j] - 1.0
     return out
@@ -194,10 +197,17 @@ def coefficient_table(f_scale, xi_scale, table_a, table_xi, table_f, refine, inv
 
 
 @njit(cache=True, inline="always")
-def _set_from_table(coef, j, amplitude, grid, coefs):
-    """coef[:, j] = realisation j's coefficients at ``amplitude`` from ``coefficient_table``."""
+def _set_from_table(coef, j, amplitude, grid, coefs, inv_step):
+    """coef[:, j] = realisation j's coefficients at ``amplitude`` from ``coefficient_table``
+    (ends held). ``inv_step`` > 0: the grid is evenly spaced, 1/spacing, and the cell and
+    the fraction come from one multiplication (the search and two divisions of an uneven
+    grid were a third of the Monte Carlo's update cost)."""
     n = grid.size
-    if amplitude <= grid[0]:
+    if inv_step > 0.0:
+        pos = min(max((amplitude - grid[0]) * inv_step, 0.0), n - 1.0)
+        lo = min(np.int64(pos), n - 2)
+        frac = pos - lo
+    elif amplitude <= grid[0]:
         lo, frac = 0, 0.0
     elif amplitude >= grid[n - 1]:
         lo, frac = n - 2, 1.0
@@ -213,7 +223,7 @@ def _set_from_table(coef, j, amplitude, grid, coefs):
 def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
               normal_quantiles, f_scale, xi_scale, table_a, table_xi, table_f,
               use_table, f0, xi0, inv_mass, output_shape, peak_shape, dt_s, history,
-              tabulated, grid, coefs):
+              tabulated, grid, coefs, grid_inv_step=0.0):
     """φ_out q̈(t) of every realisation into ``history`` (n_t, J).
 
     force_n (n_t,) modal force, N, times 1 + ε_j(t) by ``scale_mode``: SCALE_NONE (no
@@ -223,7 +233,8 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
     property factors; table_* the amplitude dependence (antinode acceleration m/s², ξ,
     f Hz) when ``use_table``, else f0, xi0 constant; peak_shape: |φ| at the antinode,
     where the table's amplitude is read; ``tabulated``: the updates at the peaks read the
-    step coefficients off ``coefficient_table``'s (grid, coefs) instead of computing them.
+    step coefficients off ``coefficient_table``'s (grid, coefs) instead of computing them
+    (``grid_inv_step``: 1/spacing of an evenly spaced grid, else 0; ``inverse_spacing``).
 
     One pass over the realisations per time step does the force, the step, the output
     and the peak test (branch-free, so it vectorises); only the rare property updates at
@@ -238,7 +249,14 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
     h1 = np.empty(n_j)
     peak = np.zeros(n_j, dtype=np.bool_)
     listed = np.empty(n_j, dtype=np.int64)
+    # which end of the table a realisation's properties are held at (-1 below, +1 above,
+    # 0 inside): another peak beyond the same end would write the very same numbers
+    held = np.zeros(n_j, dtype=np.int8)
+    a_low, a_high = table_a[0], table_a[table_a.size - 1]
     scale = np.ones(n_j)
+    pick = np.empty(n_j, dtype=np.int64)   # _scales' work arrays
+    cell = np.empty(n_j, dtype=np.int64)
+    frac = np.empty(n_j)
     p00, p01, p10, p11 = coef[0], coef[1], coef[2], coef[3]
     ga0, ga1, gb0, gb1 = coef[4], coef[5], coef[6], coef[7]
     damp, stiff = coef[8], coef[9]
@@ -246,8 +264,9 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
         f, xi = _properties(j, 0.0, f_scale, xi_scale, table_a, table_xi, table_f,
                             use_table, f0, xi0)
         _set(coef, j, f, xi, inv_mass, dt_s)
+        held[j] = np.int8(0.0 >= a_high) - np.int8(0.0 <= a_low)
     _scales(0, scale_mode, force_scale, states, kde_samples, bandwidth, normal_quantiles, scale,
-            force_n[0] == 0.0)
+            force_n[0] == 0.0, pick, cell, frac)
     for j in range(n_j):
         u_prev[j] = force_n[0] * scale[j]
         history[0, j] = u_prev[j] * inv_mass * output_shape  # at rest: q̈ = u/M
@@ -255,7 +274,7 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
         h1[j] = h0[j]           # so the first shift (k = 1) leaves h0 as it is
     for k in range(1, n_t):
         _scales(k, scale_mode, force_scale, states, kde_samples, bandwidth, normal_quantiles,
-                scale, force_n[k] == 0.0)
+                scale, force_n[k] == 0.0, pick, cell, frac)
         fk = force_n[k]
         check = use_table and k >= 2
         n_peaks = 0
@@ -268,15 +287,21 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
             acc = u * inv_mass - damp[j] * vn - stiff[j] * qn
             history[k, j] = acc * output_shape
             u_prev[j] = u
-            # a peak of |a| at the antinode ends a cycle: the next uses ξ, f at that amplitude
+            # a peak of |a| at the antinode ends a cycle: the next uses ξ, f at that amplitude;
+            # a peak beyond the end of the table the properties are already held at changes
+            # nothing (about half the peaks under the insole noise), so it is not listed
             a_now = abs(acc * peak_shape)
-            is_peak = check & (h1[j] > h0[j]) & (h1[j] >= a_now)
-            peak[j] = is_peak
-            n_peaks += is_peak
-            h0[j] = h1[j]
+            a_peak = h1[j]
+            is_peak = check & (a_peak > h0[j]) & (a_peak >= a_now)
+            end = np.int8(a_peak >= a_high) - np.int8(a_peak <= a_low)
+            change = is_peak & ((end == 0) | (end != held[j]))
+            held[j] = end if change else held[j]
+            peak[j] = change
+            n_peaks += change
+            h0[j] = a_peak
             h1[j] = a_now
         if n_peaks:
-            # the peaked realisations listed without a branch per lane (under the insole
+            # the changed realisations listed without a branch per lane (under the insole
             # noise |a| peaks at ~1 sample in 8, at random lanes: a branch would mispredict)
             n_listed = 0
             for j in range(n_j):
@@ -285,7 +310,7 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
             for i in range(n_listed):
                 j = listed[i]
                 if tabulated:
-                    _set_from_table(coef, j, h0[j], grid, coefs)
+                    _set_from_table(coef, j, h0[j], grid, coefs, grid_inv_step)
                 else:
                     f, xi = _properties(j, h0[j], f_scale, xi_scale, table_a, table_xi,
                                         table_f, use_table, f0, xi0)
@@ -294,18 +319,37 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
 
 @njit(cache=True, inline="always")
 def _scales(k, scale_mode, force_scale, states, kde_samples, bandwidth, normal_quantiles,
-            scale, force_is_zero):
+            scale, force_is_zero, pick, cell, frac):
     """1 + ε_j at time step k for every realisation, into ``scale`` (J,); drawn ones are
-    not drawn where the force is zero (``scale`` is then left as it was)."""
+    not drawn where the force is zero (``scale`` is then left as it was).
+
+    A draw is ``kde_draw`` of ``splitmix64``'s output, written out in two passes over the
+    realisations with the work arrays ``pick``, ``cell`` (J,) int64 and ``frac`` (J,): the
+    generator and the index arithmetic first (it vectorises: 64-bit multiplies), then the
+    table reads (the compiler does not vectorise reads at computed indices on this CPU,
+    and one loop with both ran all of it scalar, 3.1 against 1.8 ns per draw). The same
+    operations in the same order, so the same bits as ``kde_draw``."""
     if scale_mode == SCALE_GIVEN:
         for j in range(scale.size):
             scale[j] = force_scale[k, j]
     elif scale_mode == SCALE_DRAWN:
         if force_is_zero:   # u = 0 (walker off the deck, the free tail): ε changes nothing
             return
+        n_s = kde_samples.size
+        n_q = normal_quantiles.size
         for j in range(scale.size):
             states[j], bits = splitmix64(states[j])
-            scale[j] = 1.0 + kde_draw(bits, kde_samples, bandwidth, normal_quantiles)
+            hi = np.int64(bits >> SHIFT_32)
+            lo = np.int64(bits & LOW_32)
+            pick[j] = (hi * n_s) >> 32
+            pos = min(max(lo * (n_q / TWO_POW_32) - 0.5, 0.0), n_q - 1.0)
+            m = min(np.int64(pos), n_q - 2)
+            cell[j] = m
+            frac[j] = pos - m
+        for j in range(scale.size):
+            m = cell[j]
+            z = normal_quantiles[m] + frac[j] * (normal_quantiles[m + 1] - normal_quantiles[m])
+            scale[j] = 1.0 + (kde_samples[pick[j]] + bandwidth * z)
 
 
 @njit(cache=True)
@@ -387,6 +431,17 @@ def _sections(sos, state, x):
             x[j] = _biquad(c3, s30, s31, j, y)
 
 
+def inverse_spacing(grid: np.ndarray, rtol: float = 1e-9) -> float:
+    """1/spacing of an evenly spaced ``grid`` (every step within ``rtol`` of the mean, as a
+    ``np.linspace`` table refined by ``coefficient_table`` is), else 0.0 (the kernel then
+    searches the cell)."""
+    steps = np.diff(grid)
+    if steps.size == 0 or not np.all(steps > 0):
+        return 0.0
+    mean = (grid[-1] - grid[0]) / steps.size
+    return float(1.0 / mean) if np.all(np.abs(steps - mean) <= rtol * mean) else 0.0
+
+
 def padded_sections(sos: np.ndarray, zi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(sos, zi) padded with identity sections (b0 = a0 = 1, zero state) to a multiple of
     four rows, for ``_sections``."""
@@ -410,5 +465,6 @@ def peaks(history, n_window, out):
 
 
 __all__ = ["SCALE_DRAWN", "SCALE_GIVEN", "SCALE_NONE", "coefficient_table", "draw_many",
-           "filtered_peaks", "kde_draw", "padded_sections", "peaks", "responses", "splitmix64",
+           "filtered_peaks", "inverse_spacing", "kde_draw", "padded_sections", "peaks", "responses",
+           "splitmix64",
            "step_coefficients"]
