@@ -145,11 +145,11 @@ def test_even_grid_lookup_equals_the_cell_search():
     even, searched = np.empty((10, 3)), np.empty((10, 3))
     for a in amplitudes:
         for j in range(3):
-            kernel._set_from_table(even, j, a, grid, coefs, inv_step)
-            kernel._set_from_table(searched, j, a, grid, coefs, 0.0)
+            kernel.set_from_table(even, j, a, grid, coefs, inv_step)
+            kernel.set_from_table(searched, j, a, grid, coefs, 0.0)
         np.testing.assert_allclose(even, searched, rtol=1e-12, atol=0)
     # beyond the ends the end rows are held
-    kernel._set_from_table(even, 0, -1.0, grid, coefs, inv_step)
+    kernel.set_from_table(even, 0, -1.0, grid, coefs, inv_step)
     np.testing.assert_array_equal(even[:, 0], coefs[0, 0])
     uneven = grid.copy()
     uneven[10] += 1e-4 * (grid[1] - grid[0])

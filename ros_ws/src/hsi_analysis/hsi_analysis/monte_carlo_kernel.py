@@ -197,26 +197,52 @@ def coefficient_table(f_scale, xi_scale, table_a, table_xi, table_f, refine, inv
 
 
 @njit(cache=True, inline="always")
-def _set_from_table(coef, j, amplitude, grid, coefs, inv_step):
-    """coef[:, j] = realisation j's coefficients at ``amplitude`` from ``coefficient_table``
-    (ends held). ``inv_step`` > 0: the grid is evenly spaced, 1/spacing, and the cell and
-    the fraction come from one multiplication (the search and two divisions of an uneven
-    grid were a third of the Monte Carlo's update cost)."""
+def _lerp_row(coef, j, row, lo, frac):
+    """coef[:, j] = (1 − frac) × point lo + frac × point lo + 1 of realisation j's table
+    ``row`` (``coefficient_table``'s coefficients of one realisation, flattened)."""
+    base = lo * 10
+    for c in range(10):
+        below = row[base + c]
+        coef[c, j] = below + frac * (row[base + 10 + c] - below)
+
+
+@njit(cache=True, inline="always")
+def _set_from_even_table(coef, j, amplitude, grid, rows, inv_step):
+    """coef[:, j] at ``amplitude`` off an evenly spaced grid (1/spacing ``inv_step``): the
+    cell and the fraction from one multiplication, ends held.
+
+    Kept apart from the search of an uneven grid: with both in one function the compiler
+    computed the search's divisions on every call (33 against 10 ns per update)."""
     n = grid.size
-    if inv_step > 0.0:
-        pos = min(max((amplitude - grid[0]) * inv_step, 0.0), n - 1.0)
-        lo = min(np.int64(pos), n - 2)
-        frac = pos - lo
-    elif amplitude <= grid[0]:
+    pos = min(max((amplitude - grid[0]) * inv_step, 0.0), n - 1.0)
+    lo = min(np.int64(pos), n - 2)
+    _lerp_row(coef, j, rows[j], lo, pos - lo)
+
+
+@njit(cache=True, inline="always")
+def _set_from_searched_table(coef, j, amplitude, grid, rows):
+    """coef[:, j] at ``amplitude`` off any increasing grid (cell searched), ends held."""
+    n = grid.size
+    if amplitude <= grid[0]:
         lo, frac = 0, 0.0
     elif amplitude >= grid[n - 1]:
         lo, frac = n - 2, 1.0
     else:
         lo = _cell(amplitude, grid)
         frac = (amplitude - grid[lo]) / (grid[lo + 1] - grid[lo])
-    for c in range(10):
-        below = coefs[j, lo, c]
-        coef[c, j] = below + frac * (coefs[j, lo + 1, c] - below)
+    _lerp_row(coef, j, rows[j], lo, frac)
+
+
+@njit(cache=True)
+def set_from_table(coef, j, amplitude, grid, coefs, inv_step):
+    """coef[:, j] = realisation j's coefficients at ``amplitude`` from ``coefficient_table``'s
+    (grid, coefs), as the kernel reads them at a peak (``inv_step`` > 0: an evenly spaced
+    grid, ``inverse_spacing``; 0: searched)."""
+    rows = coefs.reshape((coefs.shape[0], coefs.shape[1] * coefs.shape[2]))
+    if inv_step > 0.0:
+        _set_from_even_table(coef, j, amplitude, grid, rows, inv_step)
+    else:
+        _set_from_searched_table(coef, j, amplitude, grid, rows)
 
 
 @njit(cache=True)
@@ -242,6 +268,7 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
     """
     n_t, n_j = history.shape
     coef = np.empty((10, n_j))
+    rows = coefs.reshape((coefs.shape[0], coefs.shape[1] * coefs.shape[2]))  # a view
     q = np.zeros(n_j)
     v = np.zeros(n_j)
     u_prev = np.empty(n_j)
@@ -309,8 +336,10 @@ def responses(force_n, scale_mode, force_scale, states, kde_samples, bandwidth,
                 n_listed += peak[j]
             for i in range(n_listed):
                 j = listed[i]
-                if tabulated:
-                    _set_from_table(coef, j, h0[j], grid, coefs, grid_inv_step)
+                if tabulated and grid_inv_step > 0.0:
+                    _set_from_even_table(coef, j, h0[j], grid, rows, grid_inv_step)
+                elif tabulated:
+                    _set_from_searched_table(coef, j, h0[j], grid, rows)
                 else:
                     f, xi = _properties(j, h0[j], f_scale, xi_scale, table_a, table_xi,
                                         table_f, use_table, f0, xi0)
@@ -466,5 +495,6 @@ def peaks(history, n_window, out):
 
 __all__ = ["SCALE_DRAWN", "SCALE_GIVEN", "SCALE_NONE", "coefficient_table", "draw_many",
            "filtered_peaks", "inverse_spacing", "kde_draw", "padded_sections", "peaks", "responses",
+           "set_from_table",
            "splitmix64",
            "step_coefficients"]
