@@ -57,6 +57,17 @@ def test_local_cluster_gives_the_serial_outcomes_in_order(capsys):
     assert "walking forces" in capsys.readouterr().err
 
 
+def test_local_workers_keep_the_adaptive_malloc_but_single_threaded_maths(monkeypatch):
+    """The local cluster's workers get dask's environment (one BLAS/OpenMP thread each)
+    but not its MALLOC_TRIM_THRESHOLD_, which turns glibc's adaptive mmap threshold off
+    (10x the page faults of the same analysis in one process)."""
+    import os
+    monkeypatch.delenv("MALLOC_TRIM_THRESHOLD_", raising=False)
+    outcomes = fan_out(os.getenv, ["MALLOC_TRIM_THRESHOLD_", "OMP_NUM_THREADS"], n_workers=2,
+                       progress=False)
+    assert [o.value for o in outcomes] == [None, "1"]
+
+
 def _walk_or_bad_data(walk, pacing):
     """Bad items as a campaign meets them: a value that is not a number, a negative one."""
     return walk(require_positive("pacing_hz", pacing, "Hz"))

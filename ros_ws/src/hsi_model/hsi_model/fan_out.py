@@ -203,6 +203,19 @@ def _on_cluster(fn, items, names, bad_data, bar, scheduler, n_local, retries, la
             cluster.close()
 
 
+def _worker_environ() -> dict:
+    """The nannies' environment for the local workers: dask's, without its
+    MALLOC_TRIM_THRESHOLD_. Setting that variable turns off glibc's adaptive mmap threshold,
+    so every large array of a trial (the Monte Carlo's work arrays, the bag's sample
+    blocks) was mapped and faulted in afresh: ten times the page faults and 0.04 CPU s more
+    per trial than the same analysis in one process. A campaign's workers live for one
+    campaign, so the memory glibc keeps for reuse is not a leak to guard against."""
+    import dask
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    return environ
+
+
 def _local_cluster(n_workers: int):
     import warnings
 
@@ -215,7 +228,8 @@ def _local_cluster(n_workers: int):
             warnings.filterwarnings("ignore", message="Port .* is already in use")
             # no statistical profiler in the workers (it samples their stacks every 10 ms
             # for a dashboard this cluster does not serve); the nannies pass the config on
-            with dask.config.set({"distributed.worker.profile.enabled": False}):
+            with dask.config.set({"distributed.worker.profile.enabled": False,
+                                  "distributed.nanny.pre-spawn-environ": _worker_environ()}):
                 return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                     host="127.0.0.1", scheduler_port=0, dashboard_address=None,
                                     worker_dashboard_address=None,
