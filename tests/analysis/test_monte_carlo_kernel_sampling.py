@@ -109,16 +109,19 @@ def test_tabulated_coefficients_converge_to_the_exact_update():
 
 @pytest.mark.parametrize("order,kind", [(1, "lowpass"), (2, "bandpass"), (3, "bandpass"),
                                         (4, "bandpass"), (6, "lowpass")])
-def test_filter_cascade_equals_sosfiltfilt(order, kind):
-    """kernel.filtered_peaks (sections in groups of four, identity-padded) against
-    scipy.signal.sosfiltfilt with the same even padding, for 1–6 sections."""
+@pytest.mark.parametrize("n_t,padlen", [(3000, 600), (2997, 601)])
+def test_filter_cascade_equals_sosfiltfilt(order, kind, n_t, padlen):
+    """kernel.filtered_peaks (sections in groups of four, identity-padded; four samples
+    per pass and the rest one by one) against scipy.signal.sosfiltfilt with the same even
+    padding, for 1–6 sections; the second length leaves 3 samples of the forward pass and
+    2 of the backward pass to the one-by-one path."""
     fs = 200.0
     sos = butter(order, [4.0, 7.0] if kind == "bandpass" else 8.0, btype=kind, fs=fs,
                  output="sos")
     rng = np.random.default_rng(order)
-    history = np.ascontiguousarray(np.cumsum(rng.normal(size=(3000, 13)), axis=0) * 1e-3
-                                   + np.sin(np.arange(3000) / fs * 2 * np.pi * 5.5)[:, None])
-    padlen, window = 600, 2400
+    history = np.ascontiguousarray(np.cumsum(rng.normal(size=(n_t, 13)), axis=0) * 1e-3
+                                   + np.sin(np.arange(n_t) / fs * 2 * np.pi * 5.5)[:, None])
+    window = 2400
     padded, zi = kernel.padded_sections(sos, sosfilt_zi(sos))
     assert padded.shape[0] % 4 == 0
     ours = np.empty(13)
@@ -127,6 +130,12 @@ def test_filter_cascade_equals_sosfiltfilt(order, kind):
     ref = np.max(np.abs(sosfiltfilt(sos, history, axis=0, padtype="even",
                                     padlen=padlen)[:window]), axis=0)
     np.testing.assert_allclose(ours, ref, rtol=1e-11)
+    # windows ending anywhere in a block of four samples read the same as scipy
+    filtered = np.abs(sosfiltfilt(sos, history, axis=0, padtype="even", padlen=padlen))
+    for n_window in (window - 1, window + 1, window + 2):
+        kernel.filtered_peaks(history, n_window, padded, zi, padlen, ours,
+                              np.empty((n_t + 2 * padlen, 13)))
+        np.testing.assert_allclose(ours, np.max(filtered[:n_window], axis=0), rtol=1e-11)
 
 
 def test_even_grid_lookup_equals_the_cell_search():
