@@ -8,8 +8,8 @@ Every figure is a ratio against a baseline measured in this run:
 - Monte Carlo: the batched compiled kernel against the numpy kernel it replaced (the same
   realisations, constant properties, filtered), and with amplitude dependence on;
 - scale-out: wall of the same trials on one local worker, then on two (the clusters are
-  started and warmed before the clock starts: start-up is printed apart; the workers'
-  profiler off, as ``fan_out``'s local cluster has it);
+  ``fan_out``'s own ``local_cluster``, started and warmed before the clock starts: start-up
+  is printed apart);
 - start-up: ``hsi info`` against a bare ``python -c pass``.
 
 Run (be kind to the shared machine):  nice -n 10 .venv/bin/python bench/bench_campaign.py
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -38,16 +39,20 @@ for pkg in ("hsi_acquisition", "hsi_model", "hsi_analysis"):
     sys.path.insert(0, str(REPO / "ros_ws" / "src" / pkg))
 
 FULL_TRIALS, FULL_CORES, TARGET_S = 810, 2, 600.0
+SUBJECTS = 18   # the thesis' Monash campaign: 810 trials by 18 subjects (thesis 6.2)
 FORTY_S = {"trial.free_decay_s": 13.4}  # BS walk + free decay + RS walk ≈ 40 s
 
 
-def make_bag(args: tuple[Path, int, float]) -> Path:
+def make_bag(args: tuple[Path, int]) -> Path:
+    """Trial i of the bench campaign: subject i mod 18, of 50 + 5 (i mod 18) kg."""
     from hsi_model.sim.config import SimConfig
     from hsi_model.sim.trial import SimulatedTrial
     from hsi_model.sim.trial_bag import write_sim_trial_bag
-    folder, seed, mass = args
+    folder, i = args
+    seed, subject = 100 + i, i % SUBJECTS
     config = SimConfig.from_params({**FORTY_S, "trial.trial_id": f"bench{seed:03d}",
-                                    "subject.mass_kg": mass, "subject.subject_id": f"s{seed % 10}"})
+                                    "subject.mass_kg": 50.0 + 5.0 * subject,
+                                    "subject.subject_id": f"s{subject:02d}"})
     return write_sim_trial_bag(SimulatedTrial(config, seed), folder / f"bench{seed:03d}",
                                include_truth=False)
 
@@ -146,18 +151,17 @@ def main() -> None:
     parser.add_argument("--real", type=int, default=0,
                         help="also run one real campaign of this many trials (e.g. 50)")
     args = parser.parse_args()
-    import dask
-    from distributed import LocalCluster
+    from hsi_model.fan_out import local_cluster
 
-    from hsi_analysis.campaign_trial import CampaignSettings
+    from hsi_analysis.campaign_trial import CampaignSettings, analyse_campaign_trial
     from hsi_analysis.hsi_programme import ProgrammeOptions
 
     with tempfile.TemporaryDirectory(prefix="hsi_bench_campaign_") as tmp:
         folder = Path(tmp)
         t_gen = time.perf_counter()
         with Pool(2) as pool:
-            bags = pool.map(make_bag, [(folder, 100 + i, 50.0 + 5.0 * i)
-                                       for i in range(max(args.trials, args.real))])
+            bags = pool.map(make_bag, [(folder, i) for i in
+                                       range(max(args.trials, args.real, SUBJECTS))])
         print(f"(generated {len(bags)} bags in {time.perf_counter() - t_gen:.0f} s, not timed)",
               flush=True)
         subset = bags[:args.trials]
@@ -166,26 +170,30 @@ def main() -> None:
         per_trial_cpu(subset[0], 100)
         stages = [per_trial_cpu(b, args.samples) for b in subset[:3]]
         mean = {k: float(np.mean([s[k] for s in stages])) for k in stages[0]}
-        trial_cpu = mean["read"] + mean["programme"] + mean["calibration"] + mean["mc"]
+        stage_cpu = mean["read"] + mean["programme"] + mean["calibration"] + mean["mc"]
         print(f"per trial ({mean['data_s']:.0f} s of data, CPU s, mean of {len(stages)}): reading "
               f"+ processing {mean['read']:.2f}, programme {mean['programme']:.2f}, "
               f"calibration share {mean['calibration']:.2f}, Monte Carlo {args.samples} "
-              f"amplitude-dependent {mean['mc']:.2f} -> {trial_cpu:.2f} CPU s per trial")
+              f"amplitude-dependent {mean['mc']:.2f} -> {stage_cpu:.2f} CPU s per trial")
+        # the workers' unit of work, in this process, on the trials the scale-out runs
+        settings = CampaignSettings(ProgrammeOptions(), True, args.samples, error_models(),
+                                    keep_series=False)
+        unit = [cpu_of(partial(analyse_campaign_trial, b, settings))[1] for b in subset]
+        trial_cpu = float(np.mean(unit))
+        print(f"  the whole unit a worker runs (analyse_campaign_trial: the above, the trial "
+              f"summary and the Monte Carlo's), mean of the {len(subset)} scale-out trials in "
+              f"this process: {trial_cpu:.2f} CPU s (min {min(unit):.2f}, max {max(unit):.2f})")
         print(f"Monte Carlo {args.samples} samples, constant properties: numpy kernel (baseline) "
               f"{mean['mc_numpy']:.2f} s, compiled batch {mean['mc_constant']:.2f} s -> "
               f"{mean['mc_numpy'] / mean['mc_constant']:.1f}x; amplitude dependence costs "
               f"{mean['mc'] / mean['mc_constant']:.2f}x the constant-property batch", flush=True)
 
         # scale-out 1 -> 2 local workers, warm clusters
-        settings = CampaignSettings(ProgrammeOptions(), True, args.samples, error_models())
         from distributed import Client
         walls, startup, worker_cpu = {}, {}, {}
         for n in (1, 2):
             t0 = time.perf_counter()
-            with dask.config.set({"distributed.worker.profile.enabled": False}), \
-                    LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                 host="127.0.0.1", dashboard_address=None,
-                                 silence_logs=50) as cluster, Client(cluster) as probe:
+            with local_cluster(n) as cluster, Client(cluster) as probe:  # as fan_out's
                 timed_campaign(subset[:n], settings, cluster.scheduler_address)  # warm-up
                 startup[n] = time.perf_counter() - t0
                 before = probe.run(time.process_time)
@@ -201,7 +209,8 @@ def main() -> None:
               f"{walls[2]:.1f} s -> speed-up {walls[1] / walls[2]:.2f}, efficiency "
               f"{efficiency:.2f} per worker (target >= 0.8); CPU per trial on the workers "
               f"{worker_cpu[2]:.2f} s vs {trial_cpu:.2f} s in one process "
-              f"({100 * (worker_cpu[2] / trial_cpu - 1):+.0f} %: the fan-out's own cost); "
+              f"({100 * (worker_cpu[2] / trial_cpu - 1):+.0f} %: the same trials' cost in a worker "
+              "process); "
               f"cluster start + warm-up {startup[1]:.1f} s / {startup[2]:.1f} s, not in the "
               "walls. On a shared machine the wall efficiency also depends on how much of "
               "the second core the neighbours leave (load average above)", flush=True)
@@ -211,7 +220,7 @@ def main() -> None:
         from hsi_analysis.campaign_calibration import calibrate_from_trials, trial_calibration
         from hsi_analysis.hsi_programme import analyze_trial
         parts = []
-        for b in subset:
+        for b in bags[:SUBJECTS]:    # one trial of each subject: the fit's cost is per subject
             record = load_trial_bag(b).record
             parts.append(trial_calibration(record, analyze_trial(record), ProgrammeOptions()))
         _, fit_cpu = cpu_of(lambda: calibrate_from_trials(parts))
@@ -261,11 +270,23 @@ def main() -> None:
             fanned = [line for line in res.stderr.splitlines() if "done in" in line]
             if fanned:  # the trials' part; the rest is start-up and the client's own work
                 print(f"  trials fanned out: {fanned[-1].strip()}")
-            print(f"real campaign: {args.real} trials, hsi analyze --campaign on the local "
-                  f"cluster (start-up included): wall {wall:.0f} s = {wall / args.real:.2f} s "
-                  f"per trial -> {FULL_TRIALS} trials at this rate: "
+            print(f"real campaign: {args.real} trials by {min(args.real, SUBJECTS)} subjects, "
+                  f"hsi analyze --campaign on the local cluster (start-up included): wall "
+                  f"{wall:.0f} s = {wall / args.real:.2f} s per trial; {FULL_TRIALS} trials at "
+                  f"this rate, every second of it scaled with the trials: "
                   f"{FULL_TRIALS * wall / args.real / 60:.1f} min (target < "
-                  f"{TARGET_S / 60:.0f} min)", flush=True)
+                  f"{TARGET_S / 60:.0f} min -> {FULL_TRIALS * wall / args.real / TARGET_S:.2f} "
+                  "of the budget)", flush=True)
+            match = re.search(r"done in ([0-9.]+) s", fanned[-1]) if fanned else None
+            if match and args.real < FULL_TRIALS:
+                fan = float(match.group(1))
+                rest = wall - fan
+                scaled = fan * FULL_TRIALS / args.real + rest
+                print(f"  only the fan-out scaled ({fan:.1f} s x {FULL_TRIALS}/{args.real}) and "
+                      f"the rest of the run once as measured ({rest:.1f} s: start-up, the "
+                      f"files of every trial, the tables, the calibration fit): "
+                      f"{scaled / 60:.1f} min -> {scaled / TARGET_S:.2f} of the budget",
+                      flush=True)
 
 
 

@@ -193,6 +193,8 @@ class _SubjectErrors:
         self.xi_range = (float(surface.damping_ratios[0]), float(surface.damping_ratios[-1]))
         self.splines = [RectBivariateSpline(surface.betas, surface.damping_ratios, r, kx=3, ky=3)
                         for r in r_msmd]
+        # zero_damping by (β, subject): every bootstrap resample profiles the same β grid
+        self._zero_damping: dict[tuple[float, int], float] = {}
 
     def errors(self, beta: float, xis: np.ndarray, subjects: np.ndarray) -> np.ndarray:
         """E_i for the given subject indices at β and their ξ_i; a ξ outside the grid is held
@@ -206,6 +208,12 @@ class _SubjectErrors:
 
     def zero_damping(self, beta: float, i: int) -> float:
         """ξ where E_i(β, ξ) = 0 (thesis 7.4.3 per-subject optimum), else where |E_i| is least."""
+        key = (float(beta), int(i))
+        if key not in self._zero_damping:
+            self._zero_damping[key] = self._zero_damping_at(*key)
+        return self._zero_damping[key]
+
+    def _zero_damping_at(self, beta: float, i: int) -> float:
         xs = np.linspace(*self.xi_range, 241)
         e = (self.r_m[i] - self.splines[i].ev(np.full_like(xs, beta), xs)) / self.r_m[i]
         cross = np.flatnonzero(np.sign(e[:-1]) * np.sign(e[1:]) <= 0)

@@ -156,7 +156,7 @@ def _on_cluster(fn, items, names, bad_data, bar, scheduler, n_local, retries, la
     cluster = None
     try:
         if scheduler is None:
-            cluster = _local_cluster(n_local)
+            cluster = local_cluster(n_local)
             client = Client(cluster, set_as_default=False)
         else:
             try:
@@ -216,7 +216,9 @@ def _worker_environ() -> dict:
     return environ
 
 
-def _local_cluster(n_workers: int):
+def local_cluster(n_workers: int):
+    """The local Dask cluster ``fan_out`` runs on: ``n_workers`` single-threaded worker
+    processes on 127.0.0.1, no dashboard, no profiler, ``_worker_environ``."""
     import warnings
 
     import dask
@@ -240,4 +242,4 @@ def _local_cluster(n_workers: int):
 
 
 __all__ = ["BAD_DATA", "ClusterError", "Outcome", "check_scheduler_address", "default_workers",
-           "fan_out"]
+           "fan_out", "local_cluster"]
