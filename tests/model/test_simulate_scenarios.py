@@ -264,43 +264,27 @@ def test_envelope_along_the_span_peaks_at_mid_span_for_mode_1(tmp_path, capsys):
     assert rms[5] == pytest.approx(doc["max_1s_rms_m_s2"], rel=1e-12)                        # = mid-span point
 
 
-def test_workers_hand_the_points_to_fan_out_in_order(tmp_path, capsys, monkeypatch):
-    """--workers uses hsi_model.fan_out.fan_out (stand-in here: it runs the function in this
-    process and returns Outcome-like objects) and gives the serial sweep's table."""
-    import types
-    calls = {}
-
-    class Outcome:
-        def __init__(self, value=None, error=None):
-            self.value, self.error = value, error
-
-    def fan_out(fn, items, *, scheduler=None, n_workers=None, progress=True, label="", retries=2):
-        calls.update(n_workers=n_workers, scheduler=scheduler, retries=retries, n=len(items))
-        import pickle
-        return [Outcome(fn(pickle.loads(pickle.dumps(item)))) for item in reversed(list(items))][::-1]
-
-    monkeypatch.setitem(sys.modules, "hsi_model.fan_out", types.SimpleNamespace(fan_out=fan_out))
-    sc = tmp_path / "s.yaml"
-    sc.write_text(BRIDGE + "simulation: {fs_hz: 40}\n")
-    args = [str(sc), "--sweep", "pedestrian.pacing_hz=1.8,1.9,2.0", "--json"]
-    assert main(args) == 0
-    serial = json.loads(capsys.readouterr().out)["points"]
-    assert main(args + ["--workers", "2"]) == 0
-    parallel = json.loads(capsys.readouterr().out)["points"]
-    assert calls == {"n_workers": 2, "scheduler": None, "retries": 2, "n": 3}
-    assert parallel == serial
-
-    def failing(fn, items, **kw):
-        return [Outcome(error="worker lost")] + [Outcome(fn(i)) for i in list(items)[1:]]
-
-    monkeypatch.setitem(sys.modules, "hsi_model.fan_out", types.SimpleNamespace(fan_out=failing))
-    assert main(args + ["--workers", "2"]) == 2
+def test_workers_run_the_points_on_a_real_local_cluster_as_the_serial_run(tmp_path, capsys):
+    """--workers 2 fans the points out over a real local Dask cluster (hsi_model.fan_out: two
+    worker processes on 127.0.0.1): a grid and a stochastic --seeds study (thesis Fig 3.7
+    style) give exactly the serial tables; a point that is bad data fails in its worker
+    and comes back as one line naming its setting."""
+    walker = tmp_path / "s.yaml"
+    walker.write_text(BRIDGE + "simulation: {fs_hz: 40}\n")
+    crowd = tmp_path / "c.yaml"
+    crowd.write_text(BRIDGE + "crowd: {kind: random, size: 6, seed: 3}\nsimulation: {fs_hz: 40}\n")
+    for args in ([str(walker), "--sweep", "pedestrian.pacing_hz=1.8,1.9,2.0", "--json"],
+                 [str(crowd), "--seeds", "3", "--sweep", "bridge.damping_ratio=0.005,0.02",
+                  "--json"]):
+        assert main(args) == 0
+        serial = json.loads(capsys.readouterr().out)["points"]
+        assert main(args + ["--workers", "2"]) == 0
+        parallel = json.loads(capsys.readouterr().out)["points"]
+        assert parallel == serial and len(serial) in (3, 2)
+    assert main([str(walker), "--sweep", "bridge.damping_ratio=0.01,-0.5", "--json",
+                 "--workers", "2"]) == 2
     line = _one_line(capsys.readouterr().err)
-    assert "pedestrian.pacing_hz=1.8" in line and "worker lost" in line
-
-
-BAD_VALUES = ["abc", [1, 2], {"a": 1}, -1, 0, 1e9, True, "", 0.5]
-
+    assert "bridge.damping_ratio" in line and "-0.5" in line
 
 def test_no_input_gives_a_traceback(tmp_path, capsys):
     """Every key of every schema table set to each of a list of bad values: the run either
