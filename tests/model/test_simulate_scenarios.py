@@ -286,6 +286,10 @@ def test_workers_run_the_points_on_a_real_local_cluster_as_the_serial_run(tmp_pa
     line = _one_line(capsys.readouterr().err)
     assert "bridge.damping_ratio" in line and "-0.5" in line
 
+
+BAD_VALUES = ["abc", [1, 2], {"a": 1}, -1, 0, 1e9, True, "", 0.5]
+
+
 def test_no_input_gives_a_traceback(tmp_path, capsys):
     """Every key of every schema table set to each of a list of bad values: the run either
     works (exit 0) or is refused with exactly one error line naming a key or flag (exit 2)."""
