@@ -12,11 +12,13 @@ numpy did with ~16 array calls per time step (each ~1 µs of dispatch) is one pa
 The step is the exact first-order hold of q̈ + 2ξωq̇ + ω²q = u/M (closed form of
 expm([[A h, B h, 0], [0, 0, 1], [0, 0, 0]]), ``step_coefficients``), changed only at a
 realisation's peaks, where it is read off a per-realisation table over the amplitude axis
-(``coefficient_table``) or recomputed. The insole error is drawn inside the kernel
-(``kde_draw``, one splitmix64 stream per realisation), not passed in as a (n_t, J) array.
-The filter is scipy's ``sosfiltfilt`` as ``zero_phase_filter`` calls it (even extension of ``padlen`` samples, initial states
-``sosfilt_zi`` times the first sample, forward then backward) with the section update in
-scipy's order; the peak of the filtered response is read over the window during the
+(``coefficient_table``) or recomputed; a peak beyond the end of the property table the
+realisation is already held at changes nothing and is skipped. The insole error is drawn
+inside the kernel (``kde_draw`` of ``splitmix64``, one stream per realisation), not passed
+in as a (n_t, J) array. The filter is scipy's ``sosfiltfilt`` as ``zero_phase_filter``
+calls it (even extension of ``padlen`` samples, initial states ``sosfilt_zi`` times the
+first sample, forward then backward) with the section update in scipy's order, four
+samples at a time; the peak of the filtered response is read over the window during the
 backward pass, so the filtered history is never stored.
 
 References
