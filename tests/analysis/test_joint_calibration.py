@@ -57,6 +57,33 @@ def test_joint_fit_recovers_a_known_truth_exactly():
     assert fit.beta_interval.low <= fit.beta <= fit.beta_interval.high
 
 
+def test_subject_errors_through_the_shared_bases_equal_each_subjects_spline():
+    """E_i evaluated through the shared B-spline bases (one Bβ(β)ᵀ C_i per β for all
+    subjects) equals (R_M − RectBivariateSpline.ev)/R_M of each subject, inside the grid,
+    at its edges and held-and-penalised beyond; the zero-damping scan likewise."""
+    from scipy.interpolate import RectBivariateSpline
+
+    from hsi_analysis.joint_calibration import _SubjectErrors
+    cal = surface(MASSES, curved)
+    model = _SubjectErrors(cal)
+    r_m, r_msmd = cal.subject_surfaces()
+    rng = np.random.default_rng(5)
+    for beta in (0.5, 0.73, 1.0, 1.5):
+        subjects = rng.integers(0, MASSES.size, 9)
+        xis = np.concatenate([rng.uniform(0.0, 0.6, 6), [0.0, 0.6, 0.75]])
+        clipped = np.clip(xis, 0.0, 0.6)
+        ref = np.array([(r_m[i] - RectBivariateSpline(BETAS, XIS, r_msmd[i], kx=3, ky=3)
+                         .ev(beta, x)) / r_m[i] for i, x in zip(subjects, clipped)])
+        np.testing.assert_allclose(model.errors(beta, xis, subjects),
+                                   ref + 10.0 * (xis - clipped), rtol=1e-11, atol=1e-13)
+        xs = np.linspace(0.0, 0.6, 241)
+        i = int(subjects[0])
+        e = (r_m[i] - RectBivariateSpline(BETAS, XIS, r_msmd[i], kx=3, ky=3)
+             .ev(np.full_like(xs, beta), xs)) / r_m[i]
+        np.testing.assert_allclose((r_m[i] - model._scan_basis @ model.responses_at(beta)[i])
+                                   / r_m[i], e, rtol=1e-11, atol=1e-13)
+
+
 def test_two_quantities_whose_valleys_cross_pin_beta_where_each_alone_cannot():
     """Each quantity's valley tilts linearly in ln m, so on its own a log law fits at any β
     (β undetermined); the two valleys tilt opposite ways and cross only at β*."""

@@ -33,7 +33,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import RectBivariateSpline
+from scipy.interpolate import BSpline, RectBivariateSpline
 from scipy.optimize import least_squares, minimize_scalar
 
 from .errors import CalibrationError
@@ -184,27 +184,62 @@ class JointCalibration:
 
 
 class _SubjectErrors:
-    """E_i(β, ξ) of each subject from bicubic splines of R̄_i^MSMD over the grid."""
+    """E_i(β, ξ) of each subject from bicubic splines of R̄_i^MSMD over the grid.
+
+    The subjects' splines interpolate on the same (β, ξ) grid, so they share their knots
+    and differ only in their coefficients C_i: R̄_i(β, ξ) = Bβ(β)ᵀ C_i Bξ(ξ) with the
+    B-spline bases Bβ, Bξ. The fit evaluates every subject at one β at a time, so
+    Bβ(β)ᵀ C_i is formed once per β for all subjects and each call is one basis
+    evaluation at the subjects' ξ (one scipy call per subject per evaluation was 3/4 of the
+    campaign fit's time; a unit test holds the two to RectBivariateSpline.ev).
+    """
 
     def __init__(self, surface: CalibrationSurface):
         r_m, r_msmd = surface.subject_surfaces()
-        self.r_m = r_m
+        self.r_m = np.asarray(r_m, dtype=float)
         self.beta_range = (float(surface.betas[0]), float(surface.betas[-1]))
         self.xi_range = (float(surface.damping_ratios[0]), float(surface.damping_ratios[-1]))
         self.splines = [RectBivariateSpline(surface.betas, surface.damping_ratios, r, kx=3, ky=3)
                         for r in r_msmd]
+        t_beta, t_xi = self.splines[0].get_knots()
+        # interpolating splines on one grid: the knots are the grid's (checked, not assumed)
+        if not all(np.array_equal(k, t_beta) and np.array_equal(l, t_xi)
+                   for k, l in (s.get_knots() for s in self.splines)):
+            raise CalibrationError("calibration surface: the subjects' splines have different "
+                                   "knots; build every subject's surface on the same grid")
+        n_beta, n_xi = t_beta.size - 4, t_xi.size - 4
+        self._coefficients = np.stack([s.get_coeffs().reshape(n_beta, n_xi)
+                                       for s in self.splines])
+        self._basis_beta = BSpline(t_beta, np.eye(n_beta), 3)
+        self._basis_xi = BSpline(t_xi, np.eye(n_xi), 3)
+        self._xi_scan = np.linspace(*self.xi_range, 241)
+        self._scan_basis = self._basis_xi(self._xi_scan)
+        self._at_beta: tuple[float, np.ndarray] | None = None
         # zero_damping by (β, subject): every bootstrap resample profiles the same β grid
         self._zero_damping: dict[tuple[float, int], float] = {}
+
+    def responses_at(self, beta: float) -> np.ndarray:
+        """(subjects, n_ξ) spline coefficients in ξ of every subject's R̄_i(β, ·)."""
+        beta = float(beta)
+        if self._at_beta is None or self._at_beta[0] != beta:
+            self._at_beta = (beta, np.einsum("k,ikl->il", self._basis_beta(beta),
+                                             self._coefficients))
+        return self._at_beta[1]
+
+    def mean_responses(self, beta: float, xis: np.ndarray, subjects: np.ndarray) -> np.ndarray:
+        """R̄_i(β, ξ_n) of subject subjects[n] at xis[n] (ξ inside the grid)."""
+        rows = self.responses_at(beta)[np.asarray(subjects, dtype=int)]
+        return np.einsum("nl,nl->n", self._basis_xi(np.asarray(xis, dtype=float)), rows)
 
     def errors(self, beta: float, xis: np.ndarray, subjects: np.ndarray) -> np.ndarray:
         """E_i for the given subject indices at β and their ξ_i; a ξ outside the grid is held
         at the edge and penalised by its distance (the spline is not trusted beyond it)."""
         lo, hi = self.xi_range
+        xis = np.asarray(xis, dtype=float)
         clipped = np.clip(xis, lo, hi)
-        out = np.empty(subjects.size)
-        for n, (i, xi) in enumerate(zip(subjects, clipped)):
-            out[n] = (self.r_m[i] - self.splines[i].ev(beta, xi)) / self.r_m[i]
-        return out + 10.0 * (xis - clipped)
+        r_m = self.r_m[np.asarray(subjects, dtype=int)]
+        return (r_m - self.mean_responses(beta, clipped, subjects)) / r_m \
+            + 10.0 * (xis - clipped)
 
     def zero_damping(self, beta: float, i: int) -> float:
         """ξ where E_i(β, ξ) = 0 (thesis 7.4.3 per-subject optimum), else where |E_i| is least."""
@@ -214,8 +249,8 @@ class _SubjectErrors:
         return self._zero_damping[key]
 
     def _zero_damping_at(self, beta: float, i: int) -> float:
-        xs = np.linspace(*self.xi_range, 241)
-        e = (self.r_m[i] - self.splines[i].ev(np.full_like(xs, beta), xs)) / self.r_m[i]
+        xs = self._xi_scan
+        e = (self.r_m[i] - self._scan_basis @ self.responses_at(beta)[i]) / self.r_m[i]
         cross = np.flatnonzero(np.sign(e[:-1]) * np.sign(e[1:]) <= 0)
         if cross.size == 0:
             return float(xs[np.argmin(np.abs(e))])
