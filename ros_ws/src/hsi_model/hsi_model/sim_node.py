@@ -40,6 +40,9 @@ CLASSES = {SAMPLE_BLOCK: SampleBlock, INSOLE_BLOCK: InsoleFrameBlock,
            TRIAL_EVENT_MSG: TrialEvent, TRIAL_INFO_MSG: TrialInfo}
 ACK_EVERY = 300
 SETTLE_S = 0.3  # between a trial event and data, so every subscriber sees the event first
+# the trial starts this long after every known subscriber is matched on both sides' view:
+# a publisher sees a reader matched before that reader has matched the publisher
+MATCH_SETTLE_S = 1.0
 
 
 class SimNode(Node):
@@ -189,13 +192,36 @@ class SimNode(Node):
         topics = [t for t in self.pubs if t.startswith("/hsi/raw/") or t == TRIAL_EVENTS]
         per_topic = {TRIAL_EVENTS: wanted_events} if TRIAL_EVENTS in self.pubs else {}
         deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline and not self.stopping.is_set() and not subscriber_readiness(
-                {t: node_names(self.get_subscriptions_info_by_topic(t)) for t in topics},
-                wanted, per_topic).ready:
+        matched_since = None
+        while time.monotonic() < deadline and not self.stopping.is_set():
+            known = {t: node_names(self.get_subscriptions_info_by_topic(t)) for t in topics}
+            if subscriber_readiness(known, wanted, per_topic).ready and \
+                    self._publishers_matched(wanted, wanted_events):
+                matched_since = matched_since or time.monotonic()
+                if time.monotonic() - matched_since >= MATCH_SETTLE_S:
+                    return
+            else:
+                matched_since = None
             time.sleep(0.05)
-        if time.monotonic() >= deadline:
+        if not self.stopping.is_set():
             self._warn("not every subscriber matched within 30 s; starting the trial anyway")
-        time.sleep(0.5)
+
+    def _publishers_matched(self, wanted: int, wanted_events: int) -> bool:
+        """This node's publishers have matched (DDS level, not only known to the graph) the
+        wanted event subscribers, and at least one subscriber on each raw topic.
+
+        With the graph check alone, a CI run of the demo had every downstream node begin
+        the trial at its third block: their START came after the first processed blocks
+        (the comparison reset on it and found the predictions at block 50, the bag held
+        none before it), as when a reader matches the writer late and gets the event only
+        when the reliable protocol resends it. Counts, not every known subscription: a
+        listener with incompatible QoS is never matched and must not hold the trial."""
+        for topic, pub in self.pubs.items():
+            need = wanted_events if topic == TRIAL_EVENTS else \
+                (1 if wanted > 0 and topic.startswith("/hsi/raw/") else 0)
+            if pub.get_subscription_count() < need:
+                return False
+        return True
 
     def stop(self) -> None:
         """Before the node is destroyed: the streaming thread stops publishing."""
