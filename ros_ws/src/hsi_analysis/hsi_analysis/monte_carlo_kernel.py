@@ -459,25 +459,21 @@ def filtered_peaks(history, n_window, sos, zi, padlen, out, forward):
 
 
 @njit(cache=True, inline="always")
+def _section(c, s0, s1, x):
+    """Sample x through one section (coefficients c = (b0, b1, b2, a1, a2), states s0, s1)
+    in scipy sosfilt's update order: (y, new s0, new s1). The one place of the formula."""
+    y = c[0] * x + s0
+    return y, c[1] * x - c[3] * y + s1, c[2] * x - c[4] * y
+
+
+@njit(cache=True, inline="always")
 def _cascade4(c0, c1, c2, c3, st, x):
-    """Sample x through four sections (coefficients c = (b0, b1, b2, a1, a2) each, states
-    st = their (s0, s1) in order), in scipy sosfilt's update order: (y, new states)."""
-    a0, a1, b0, b1, d0, d1, e0, e1 = st
-    y = c0[0] * x + a0
-    a0 = c0[1] * x - c0[3] * y + a1
-    a1 = c0[2] * x - c0[4] * y
-    x = y
-    y = c1[0] * x + b0
-    b0 = c1[1] * x - c1[3] * y + b1
-    b1 = c1[2] * x - c1[4] * y
-    x = y
-    y = c2[0] * x + d0
-    d0 = c2[1] * x - c2[3] * y + d1
-    d1 = c2[2] * x - c2[4] * y
-    x = y
-    y = c3[0] * x + e0
-    e0 = c3[1] * x - c3[3] * y + e1
-    e1 = c3[2] * x - c3[4] * y
+    """Sample x through four sections (states st = their (s0, s1) in order):
+    (y, new states)."""
+    y, a0, a1 = _section(c0, st[0], st[1], x)
+    y, b0, b1 = _section(c1, st[2], st[3], y)
+    y, d0, d1 = _section(c2, st[4], st[5], y)
+    y, e0, e1 = _section(c3, st[6], st[7], y)
     return y, (a0, a1, b0, b1, d0, d1, e0, e1)
 
 
@@ -512,11 +508,8 @@ def _sections_block(sos, state, block):
 
 @njit(cache=True, inline="always")
 def _biquad(c, s0, s1, j, x):
-    """One section (coefficients c = (b0, b1, b2, a1, a2), states s0, s1) on sample x of
-    realisation j, in scipy sosfilt's order."""
-    y = c[0] * x + s0[j]
-    s0[j] = c[1] * x - c[3] * y + s1[j]
-    s1[j] = c[2] * x - c[4] * y
+    """``_section`` on sample x of realisation j, its states in the rows s0, s1."""
+    y, s0[j], s1[j] = _section(c, s0[j], s1[j], x)
     return y
 
 
